@@ -1,0 +1,74 @@
+//! Everything Algorithms 1-3 consult while planning one task: the cloud, the plane frame, the
+//! planar maps, the finger, and the derived constants, built once per call.
+
+use super::finger::FingerModel;
+use super::slice::SliceMap;
+use super::{Coverage, PlannerConfig};
+use crate::cloud::PointCloud;
+use crate::geometry::{angle_of, PlanarGrasp, SlidingPlane};
+use nalgebra::{Vector2, Vector3};
+use std::collections::BTreeSet;
+
+/// The planner's view of one task.
+#[derive(Debug)]
+pub struct PlanningContext<'a> {
+    pub(super) cloud: &'a PointCloud,
+    pub(super) plane: SlidingPlane,
+    pub(super) config: &'a PlannerConfig,
+    pub(super) map: SliceMap,
+    pub(super) finger: FingerModel,
+    /// Border cells of the footprint with their outward normals (rotational push candidates).
+    pub(super) border: Vec<(Vector2<f64>, Vector2<f64>)>,
+    /// Distinct directions of the border normals, radians (translation candidates).
+    pub(super) normal_directions: Vec<f64>,
+    /// The pushing arm's side projected on the plane, when configured.
+    pub(super) pusher_side_plane: Option<Vector2<f64>>,
+    /// Radius of the neighbourhood used to estimate a border's normal, metres.
+    pub(super) normal_radius: f64,
+}
+
+impl<'a> PlanningContext<'a> {
+    /// Builds the maps of `cloud` around `plane`.
+    pub fn new(cloud: &'a PointCloud, plane: SlidingPlane, coverage: Coverage, config: &'a PlannerConfig) -> Self {
+        let margin = config.finger_length + 0.02;
+        let map = SliceMap::new(cloud, &plane, config.epsilon, config.grid_resolution, margin, coverage);
+        let normal_radius = (3.0 * map.cell_size()).max(0.006);
+        let border = map.border(normal_radius);
+        // Directions quantised to 0.5° so that a straight face contributes one candidate.
+        let quantum = 0.5f64.to_radians();
+        let keys: BTreeSet<i64> = border.iter().map(|(_, n)| (angle_of(n) / quantum).round() as i64).collect();
+        let normal_directions = keys.into_iter().map(|k| k as f64 * quantum).collect();
+        let pusher_side_plane = config
+            .pusher_side
+            .map(|s| plane.project_direction(&Vector3::from(s)))
+            .and_then(|v| v.try_normalize(1e-6));
+        let finger = FingerModel { length: config.finger_length, width: config.finger_width };
+        Self { cloud, plane, config, map, finger, border, normal_directions, pusher_side_plane, normal_radius }
+    }
+
+    /// Whether the fingertip can slide from `from` to `to` with the finger at `angle`: every
+    /// sample of the segment passes the fingertip test and the body is free at each end
+    /// (section III-F, the second and third infeasibility cases).
+    pub fn segment_admissible(&self, from: &Vector2<f64>, to: &Vector2<f64>, angle: f64) -> bool {
+        self.segment_fingertip_admissible(from, to) && !self.body_collides_along(from, to, angle)
+    }
+
+    /// The fingertip test along a segment.
+    pub fn segment_fingertip_admissible(&self, from: &Vector2<f64>, to: &Vector2<f64>) -> bool {
+        self.samples(from, to).all(|p| self.map.fingertip_admissible(&p))
+    }
+
+    /// The body test along a segment (every few cells and at the end).
+    pub fn body_collides_along(&self, from: &Vector2<f64>, to: &Vector2<f64>, angle: f64) -> bool {
+        self.samples(from, to)
+            .step_by(4)
+            .chain(std::iter::once(*to))
+            .any(|p| self.finger.body_collides(&self.map, &PlanarGrasp::new(p, angle)))
+    }
+
+    fn samples(&self, from: &Vector2<f64>, to: &Vector2<f64>) -> impl Iterator<Item = Vector2<f64>> {
+        let n = ((to - from).norm() / (self.map.cell_size() * 0.5)).ceil().max(1.0) as usize;
+        let (from, to) = (*from, *to);
+        (1..=n).map(move |k| from + (to - from) * (k as f64 / n as f64))
+    }
+}

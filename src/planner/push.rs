@@ -1,0 +1,157 @@
+//! Push feasibility and push points (section III-E).
+//!
+//! A motion direction d of the fingertip is obtained by pushing the object along −d at a border
+//! point whose outward normal n satisfies n·d > 0 and |n⊥·d| / (‖n⊥‖‖d‖) ≤ η. The normal comes
+//! from the opposite surface when the cloud shows one (points with in-plane normals), otherwise
+//! from the visible border of the footprint. Push points near the grasping gripper are invalid.
+
+use super::context::PlanningContext;
+use crate::geometry::{cross2, unit_at, PlanarGrasp};
+use nalgebra::{Point3, Rotation2, Vector2};
+use serde::Serialize;
+
+/// Where and how the pusher touches the object.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PushPoint {
+    /// The push point on the object's border, sliding-plane frame.
+    pub point_plane: Vector2<f64>,
+    /// The same point in the object frame (at the height of the surface pushed).
+    pub point_object: Point3<f64>,
+    /// The pusher's unit motion relative to the grasping gripper, sliding-plane frame (−d for a
+    /// translation; the initial direction of the orbit for a rotation).
+    pub direction_plane: Vector2<f64>,
+    /// The outward normal n of the surface pushed, sliding-plane frame.
+    pub normal_plane: Vector2<f64>,
+}
+
+/// How far outside the push point the pusher's approach must be free of the object, metres.
+const APPROACH_LENGTH: f64 = 0.02;
+
+impl PlanningContext<'_> {
+    /// The outward normal at a border point and the height of the surface there: the opposite
+    /// surface's normal when the cloud has one, otherwise the footprint border's.
+    fn surface_at(&self, at: &Vector2<f64>) -> Option<(Vector2<f64>, f64)> {
+        let border = self.map.border_normal(at, self.normal_radius);
+        match self.map.surface_normal_near(self.cloud, &self.plane, at, self.normal_radius) {
+            Some((n, height)) => match border {
+                Some(b) if n.dot(&b) < 0.0 => Some((-n, height)),
+                _ => Some((n, height)),
+            },
+            None => border.map(|b| (b, 0.0)),
+        }
+    }
+
+    /// |n⊥·d| / (‖n⊥‖‖d‖) for unit n and d: the sine of the angle between them.
+    fn misalignment(n: &Vector2<f64>, d: &Vector2<f64>) -> f64 {
+        cross2(n, d).abs()
+    }
+
+    /// Whether `point` keeps `gripper_clearance` from the grasping gripper at `grasp`: its
+    /// finger and body, modelled as a band of the finger's width along the finger direction.
+    pub(super) fn clear_of_gripper(&self, grasp: &PlanarGrasp, point: &Vector2<f64>) -> bool {
+        let f = grasp.finger_direction();
+        let rel = point - grasp.contact;
+        let along = rel.dot(&f).max(0.0);
+        (rel - f * along).norm() - self.config.finger_width / 2.0 >= self.config.gripper_clearance
+    }
+
+    /// Whether the pusher can come to `point` along `motion` without touching the object first.
+    fn approach_free(&self, point: &Vector2<f64>, motion: &Vector2<f64>) -> bool {
+        let step = self.map.cell_size();
+        let steps = (APPROACH_LENGTH / step).ceil() as usize;
+        (2..=steps.max(2)).all(|k| !self.map.in_footprint(&(point - motion * (k as f64 * step))))
+    }
+
+    /// The translational push point for fingertip direction `d` (unit) at `grasp` (section
+    /// III-E-1): where the ray from the contact along d leaves the border, if the normal there
+    /// admits d within η, the point is clear of the gripper, and the pusher can get to it.
+    pub fn translation_push(&self, grasp: &PlanarGrasp, d: &Vector2<f64>) -> Option<PushPoint> {
+        let exit = self.map.footprint_exit(&grasp.contact, d)?;
+        let (n, height) = self.surface_at(&exit)?;
+        if n.dot(d) <= 0.0 || Self::misalignment(&n, d) > self.config.eta {
+            return None;
+        }
+        if !self.clear_of_gripper(grasp, &exit) || !self.approach_free(&exit, &-d) {
+            return None;
+        }
+        Some(PushPoint {
+            point_plane: exit,
+            point_object: self.plane.to_object(&exit, height),
+            direction_plane: -d,
+            normal_plane: n,
+        })
+    }
+
+    /// The rotational push point for a finger rotation `rotation` at `grasp` (section III-E-2,
+    /// Fig. 4). The finger divides the object into a left and a right side; the object must turn
+    /// by −rotation, so the push runs along the finger direction on one side and against it on
+    /// the other. Candidates start along the finger direction and turn away in steps of r_Δ
+    /// while none is valid; among valid ones the side facing the pushing arm is preferred, then
+    /// the point furthest from the contact. The normal must admit the push within η_rotation.
+    pub fn rotation_push(&self, grasp: &PlanarGrasp, rotation: f64) -> Option<PushPoint> {
+        if rotation == 0.0 {
+            return None;
+        }
+        let f = grasp.finger_direction();
+        let object_turn = -rotation.signum();
+        let pusher = self.pusher_side_plane;
+        let max_turns = ((std::f64::consts::FRAC_PI_2 - 1e-3) / self.config.r_delta).floor() as i32;
+        for j in 0..=max_turns {
+            let mut best: Option<((bool, f64), PushPoint)> = None;
+            for side in [1.0, -1.0] {
+                let base = f * (rotation.signum() * side);
+                let turns: &[i32] = if j == 0 { &[0] } else { &[1, -1] };
+                for &turn in turns {
+                    let u = Rotation2::new(turn as f64 * j as f64 * self.config.r_delta) * base;
+                    for (q, n) in &self.border {
+                        let rel = q - grasp.contact;
+                        let valid = cross2(&f, &rel) * side > 0.0
+                            && cross2(&rel, &u) * object_turn > 0.0
+                            && n.dot(&u) < 0.0
+                            && Self::misalignment(n, &u) <= self.config.eta_rotation
+                            && self.clear_of_gripper(grasp, q)
+                            && self.approach_free(q, &u);
+                        if !valid {
+                            continue;
+                        }
+                        let faces_pusher = pusher.is_some_and(|p| n.dot(&p) > 0.0);
+                        let score = (faces_pusher, rel.norm());
+                        if best.as_ref().is_none_or(|(s, _)| score > *s) {
+                            let height = self.surface_at(q).map_or(0.0, |(_, h)| h);
+                            let point = PushPoint {
+                                point_plane: *q,
+                                point_object: self.plane.to_object(q, height),
+                                direction_plane: u,
+                                normal_plane: *n,
+                            };
+                            best = Some((score, point));
+                        }
+                    }
+                }
+            }
+            if let Some((_, point)) = best {
+                return Some(point);
+            }
+        }
+        None
+    }
+
+    /// Candidate fingertip directions for the goal direction `towards` (unit): `towards` turned
+    /// in steps of r_Δ, and the border normals' directions (so that a push aligned with a face is
+    /// not lost to the discretisation), nearest to `towards` first.
+    pub fn candidate_directions(&self, towards: &Vector2<f64>) -> Vec<Vector2<f64>> {
+        let steps = (std::f64::consts::PI / self.config.r_delta).floor() as i32;
+        let mut candidates: Vec<(f64, Vector2<f64>)> = (-steps..=steps)
+            .map(|k| {
+                let angle = k as f64 * self.config.r_delta;
+                (angle.abs(), Rotation2::new(angle) * towards)
+            })
+            .collect();
+        candidates.extend(self.normal_directions.iter().map(|&a| {
+            let n = unit_at(a);
+            (crate::geometry::angle_between(&n, towards), n)
+        }));
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(cross2(&a.1, towards).total_cmp(&cross2(&b.1, towards))));
+        candidates.into_iter().map(|(_, d)| d).collect()
+    }
+}

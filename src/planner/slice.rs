@@ -1,0 +1,353 @@
+//! The sliding area P_s (eq. 1), the goal area A_d and P_d (eq. 2), and the planar maps the
+//! planner queries: where the fingertip may slide, what would hit the finger, and the object's
+//! footprint whose border receives the pushes (section III-D).
+//!
+//! Every cloud point is projected on the plane π and binned in square cells. Per cell the map keeps
+//! the lowest height z̃ᵀ(p̃ − p̃0) (the surface the fingertip meets first along z̃). A cell is
+//! *support* when that surface is in P_s (|height| < ε), an *obstacle* when it stands above it
+//! (height < −ε: it would hit the finger), and in the *footprint* when any point projects into
+//! it. Gaps from sparse sampling are closed morphologically, filling only cells without data.
+
+use super::Coverage;
+use crate::cloud::PointCloud;
+use crate::geometry::SlidingPlane;
+use nalgebra::{Point3, Vector2};
+
+/// Indices of the points of P within ε of the plane π (eq. 1).
+pub fn sliding_area(cloud: &PointCloud, plane: &SlidingPlane, epsilon: f64) -> Vec<usize> {
+    (0..cloud.len()).filter(|&i| plane.height(&cloud.points()[i]).abs() < epsilon).collect()
+}
+
+/// Indices of the points of P in the goal area A_d, the ball of radius δ about p̃_d (eq. 2).
+pub fn goal_area(cloud: &PointCloud, goal_object: &Point3<f64>, delta: f64) -> Vec<usize> {
+    (0..cloud.len()).filter(|&i| (cloud.points()[i] - goal_object).norm() <= delta).collect()
+}
+
+/// The verdict of section III-D on the goal area.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GoalVisibility {
+    /// P_d ∩ P_s ≠ ∅: the desired contact is visible and on the sliding area.
+    OnSlidingArea,
+    /// |P_d| > 0 and P_s ∩ P_d = ∅: regrasp needed.
+    OffSlidingArea,
+    /// P_d = ∅: not visible (or, for a full model, not on the object).
+    NotVisible,
+}
+
+/// Classifies the goal area against the sliding area (section III-D, Algorithm 3 lines 1-5).
+pub fn goal_visibility(
+    cloud: &PointCloud,
+    plane: &SlidingPlane,
+    goal_object: &Point3<f64>,
+    epsilon: f64,
+    delta: f64,
+) -> GoalVisibility {
+    let in_goal = goal_area(cloud, goal_object, delta);
+    if in_goal.is_empty() {
+        GoalVisibility::NotVisible
+    } else if in_goal.iter().any(|&i| plane.height(&cloud.points()[i]).abs() < epsilon) {
+        GoalVisibility::OnSlidingArea
+    } else {
+        GoalVisibility::OffSlidingArea
+    }
+}
+
+/// Planar maps of the cloud around the plane π.
+#[derive(Debug, Clone)]
+pub struct SliceMap {
+    origin: Vector2<f64>,
+    cell: f64,
+    width: usize,
+    height: usize,
+    epsilon: f64,
+    coverage: Coverage,
+    lowest: Vec<f64>,
+    support: Vec<bool>,
+    obstacle: Vec<bool>,
+    footprint: Vec<bool>,
+    /// CSR lists of the points projecting into each cell.
+    cell_start: Vec<u32>,
+    cell_points: Vec<u32>,
+}
+
+/// Upper bound on the number of cells of a map; coarser cells are used beyond it.
+const MAX_CELLS: usize = 4_000_000;
+
+impl SliceMap {
+    /// Bins `cloud` on `plane` with cells of about `resolution` (coarsened for sparse clouds and
+    /// huge extents), leaving `margin` of empty space around the footprint.
+    pub fn new(
+        cloud: &PointCloud,
+        plane: &SlidingPlane,
+        epsilon: f64,
+        resolution: f64,
+        margin: f64,
+        coverage: Coverage,
+    ) -> Self {
+        let projected: Vec<Vector2<f64>> = cloud.points().iter().map(|p| plane.project(p)).collect();
+        let heights: Vec<f64> = cloud.points().iter().map(|p| plane.height(p)).collect();
+        let (mut lo, mut hi) = (projected[0], projected[0]);
+        for p in &projected {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        lo -= Vector2::repeat(margin);
+        hi += Vector2::repeat(margin);
+        let extent = hi - lo;
+        let mut cell = resolution.max(typical_spacing(cloud) * 0.75);
+        while (extent.x / cell).ceil() * (extent.y / cell).ceil() > MAX_CELLS as f64 {
+            cell *= 1.5;
+        }
+        let width = ((extent.x / cell).ceil() as usize).max(1);
+        let height = ((extent.y / cell).ceil() as usize).max(1);
+        let n = width * height;
+        let mut lowest = vec![f64::INFINITY; n];
+        let mut counts = vec![0u32; n + 1];
+        let index = |p: &Vector2<f64>| {
+            let i = (((p.x - lo.x) / cell) as usize).min(width - 1);
+            let j = (((p.y - lo.y) / cell) as usize).min(height - 1);
+            j * width + i
+        };
+        let cells: Vec<usize> = projected.iter().map(index).collect();
+        for (&c, &h) in cells.iter().zip(&heights) {
+            lowest[c] = lowest[c].min(h);
+            counts[c + 1] += 1;
+        }
+        for c in 0..n {
+            counts[c + 1] += counts[c];
+        }
+        let cell_start = counts.clone();
+        let mut fill = counts;
+        let mut cell_points = vec![0u32; cloud.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            cell_points[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+        let has_data: Vec<bool> = lowest.iter().map(|h| h.is_finite()).collect();
+        let obstacle: Vec<bool> = lowest.iter().map(|&h| h < -epsilon).collect();
+        let raw_support: Vec<bool> = lowest.iter().map(|&h| h.abs() < epsilon).collect();
+        let closed_support = close(&raw_support, width, height);
+        let closed_footprint = close(&has_data, width, height);
+        let support = (0..n).map(|c| raw_support[c] || (closed_support[c] && !has_data[c])).collect();
+        let footprint = (0..n).map(|c| has_data[c] || closed_footprint[c]).collect();
+        Self {
+            origin: lo,
+            cell,
+            width,
+            height,
+            epsilon,
+            coverage,
+            lowest,
+            support,
+            obstacle,
+            footprint,
+            cell_start,
+            cell_points,
+        }
+    }
+
+    /// The cell side, metres.
+    pub fn cell_size(&self) -> f64 {
+        self.cell
+    }
+
+    fn cell_index(&self, p: &Vector2<f64>) -> Option<usize> {
+        let fx = (p.x - self.origin.x) / self.cell;
+        let fy = (p.y - self.origin.y) / self.cell;
+        if !(fx >= 0.0 && fy >= 0.0) || fx >= self.width as f64 || fy >= self.height as f64 {
+            return None;
+        }
+        Some(fy as usize * self.width + fx as usize)
+    }
+
+    fn center(&self, index: usize) -> Vector2<f64> {
+        let (i, j) = (index % self.width, index / self.width);
+        self.origin + Vector2::new((i as f64 + 0.5) * self.cell, (j as f64 + 0.5) * self.cell)
+    }
+
+    /// Whether any point projects near `p` (the footprint, closed).
+    pub fn in_footprint(&self, p: &Vector2<f64>) -> bool {
+        self.cell_index(p).is_some_and(|c| self.footprint[c])
+    }
+
+    /// Whether the object stands above the sliding area at `p` (it would hit the finger).
+    pub fn is_obstacle(&self, p: &Vector2<f64>) -> bool {
+        self.cell_index(p).is_some_and(|c| self.obstacle[c])
+    }
+
+    /// The fingertip test of section III-F: the region of P nearest to `p` along z̃ must lie in
+    /// P_s. Where the cloud has no data, a full model means "off the object" and a partial view
+    /// means "unknown, assumed free" (section III-D).
+    pub fn fingertip_admissible(&self, p: &Vector2<f64>) -> bool {
+        let Some(c) = self.cell_index(p) else {
+            return self.coverage == Coverage::Partial;
+        };
+        let (i, j) = ((c % self.width) as isize, (c / self.width) as isize);
+        for (di, dj) in [(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)] {
+            let (ni, nj) = (i + di, j + dj);
+            if ni >= 0 && nj >= 0 && (ni as usize) < self.width && (nj as usize) < self.height {
+                if self.obstacle[nj as usize * self.width + ni as usize] {
+                    return false;
+                }
+            }
+        }
+        self.support[c] || (!self.lowest[c].is_finite() && self.coverage == Coverage::Partial)
+    }
+
+    /// Centres of obstacle cells within `radius` of `p`.
+    pub fn obstacles_near(&self, p: &Vector2<f64>, radius: f64) -> Vec<Vector2<f64>> {
+        self.cells_near(p, radius).filter(|&c| self.obstacle[c]).map(|c| self.center(c)).collect()
+    }
+
+    fn cells_near(&self, p: &Vector2<f64>, radius: f64) -> impl Iterator<Item = usize> + '_ {
+        let to_cell = |v: f64, o: f64, n: usize| (((v - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        let (i0, i1) = (to_cell(p.x - radius, self.origin.x, self.width), to_cell(p.x + radius, self.origin.x, self.width));
+        let (j0, j1) = (to_cell(p.y - radius, self.origin.y, self.height), to_cell(p.y + radius, self.origin.y, self.height));
+        let r2 = (radius + self.cell) * (radius + self.cell);
+        let p = *p;
+        (j0..=j1)
+            .flat_map(move |j| (i0..=i1).map(move |i| j * self.width + i))
+            .filter(move |&c| (self.center(c) - p).norm_squared() <= r2)
+    }
+
+    /// Where the ray from `from` along unit `direction` leaves the footprint: the last footprint
+    /// sample before the first gap (samples before the ray first enters the footprint, such as
+    /// the occluded region under a fingertip, are skipped).
+    pub fn footprint_exit(&self, from: &Vector2<f64>, direction: &Vector2<f64>) -> Option<Vector2<f64>> {
+        let step = self.cell * 0.5;
+        let max_steps = ((self.width + self.height) * 2) as usize;
+        let mut last_inside = None;
+        for s in 0..max_steps {
+            let p = from + direction * (s as f64 * step);
+            match (self.in_footprint(&p), last_inside) {
+                (true, _) => last_inside = Some(p),
+                (false, Some(inside)) => return Some(inside),
+                (false, None) if self.cell_index(&p).is_none() => return None,
+                (false, None) => {}
+            }
+        }
+        last_inside
+    }
+
+    /// The outward normal of the footprint's border near `at`, from the centroid of the footprint
+    /// cells in a disc of `radius` (it lies inwards of a straight border).
+    pub fn border_normal(&self, at: &Vector2<f64>, radius: f64) -> Option<Vector2<f64>> {
+        let (mut sum, mut inside, mut total) = (Vector2::zeros(), 0usize, 0usize);
+        for c in self.cells_near(at, radius) {
+            total += 1;
+            if self.footprint[c] {
+                sum += self.center(c) - at;
+                inside += 1;
+            }
+        }
+        if inside == 0 || inside == total {
+            return None;
+        }
+        (-sum / inside as f64).try_normalize(1e-9)
+    }
+
+    /// Cells of the footprint with a neighbour outside it, with their outward normals.
+    pub fn border(&self, normal_radius: f64) -> Vec<(Vector2<f64>, Vector2<f64>)> {
+        let mut out = Vec::new();
+        for c in 0..self.footprint.len() {
+            if !self.footprint[c] {
+                continue;
+            }
+            let (i, j) = (c % self.width, c / self.width);
+            let outside = |ni: isize, nj: isize| {
+                ni < 0 || nj < 0 || ni as usize >= self.width || nj as usize >= self.height
+                    || !self.footprint[nj as usize * self.width + ni as usize]
+            };
+            let (i, j) = (i as isize, j as isize);
+            if outside(i + 1, j) || outside(i - 1, j) || outside(i, j + 1) || outside(i, j - 1) {
+                let center = self.center(c);
+                if let Some(n) = self.border_normal(&center, normal_radius) {
+                    out.push((center, n));
+                }
+            }
+        }
+        out
+    }
+
+    /// The "opposite surface" of section III-E near `at`: the mean in-plane direction of the
+    /// normals of points projecting within `radius` whose normals lie mostly in the plane, with
+    /// their mean height. `None` when the cloud has no normals or no such surface there.
+    pub fn surface_normal_near(
+        &self,
+        cloud: &PointCloud,
+        plane: &SlidingPlane,
+        at: &Vector2<f64>,
+        radius: f64,
+    ) -> Option<(Vector2<f64>, f64)> {
+        let normals = cloud.normals()?;
+        let (mut sum, mut height, mut count) = (Vector2::zeros(), 0.0, 0usize);
+        for c in self.cells_near(at, radius) {
+            for &k in &self.cell_points[self.cell_start[c] as usize..self.cell_start[c + 1] as usize] {
+                let point = &cloud.points()[k as usize];
+                if (plane.project(point) - at).norm() > radius {
+                    continue;
+                }
+                let in_plane = plane.project_direction(&normals[k as usize]);
+                if in_plane.norm() >= 0.7 {
+                    sum += in_plane.normalize();
+                    height += plane.height(point);
+                    count += 1;
+                }
+            }
+        }
+        if count < 3 {
+            return None;
+        }
+        Some((sum.try_normalize(1e-9)?, height / count as f64))
+    }
+
+    /// ε of the map (the support band).
+    pub fn epsilon(&self) -> f64 {
+        self.epsilon
+    }
+}
+
+/// A median nearest-neighbour spacing of the cloud, from a deterministic subset of points.
+fn typical_spacing(cloud: &PointCloud) -> f64 {
+    let (lo, hi) = cloud.bounds();
+    let diagonal = (hi - lo).norm().max(1e-6);
+    let grid = crate::cloud::SpatialGrid::new(cloud.points(), diagonal / 64.0);
+    let stride = (cloud.len() / 200).max(1);
+    let mut spacings: Vec<f64> = (0..cloud.len())
+        .step_by(stride)
+        .filter_map(|i| {
+            let near = grid.k_nearest_within(&cloud.points()[i], 2, diagonal / 64.0);
+            near.get(1).map(|&(_, d2)| d2.sqrt())
+        })
+        .collect();
+    if spacings.is_empty() {
+        return 0.0;
+    }
+    let mid = spacings.len() / 2;
+    *spacings.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// Morphological closing (3×3 dilation, then erosion) of a boolean grid.
+fn close(cells: &[bool], width: usize, height: usize) -> Vec<bool> {
+    let pass = |input: &[bool], dilate: bool| -> Vec<bool> {
+        let mut out = vec![false; input.len()];
+        for j in 0..height {
+            for i in 0..width {
+                let mut any = false;
+                let mut all = true;
+                for dj in -1isize..=1 {
+                    for di in -1isize..=1 {
+                        let (ni, nj) = (i as isize + di, j as isize + dj);
+                        let v = ni >= 0 && nj >= 0 && (ni as usize) < width && (nj as usize) < height
+                            && input[nj as usize * width + ni as usize];
+                        any |= v;
+                        all &= v;
+                    }
+                }
+                out[j * width + i] = if dilate { any } else { all };
+            }
+        }
+        out
+    };
+    pass(&pass(cells, true), false)
+}
