@@ -71,7 +71,7 @@ pub struct MeshSampling {
 
 impl Default for MeshSampling {
     fn default() -> Self {
-        Self { spacing: 0.0015, max_points: 200_000, seed: 0 }
+        Self { spacing: 0.001, max_points: 300_000, seed: 0 }
     }
 }
 

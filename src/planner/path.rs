@@ -70,9 +70,7 @@ pub fn in_hand_path(request: &PlanRequest<'_>, config: &PlannerConfig) -> Result
         let towards = to_goal / remaining;
         let grasp = PlanarGrasp::new(contact, angle);
         let (d, push) = context
-            .candidate_directions(&towards)
-            .into_iter()
-            .find_map(|d| context.translation_push(&grasp, &d).map(|p| (d, p)))
+            .feasible_direction(&grasp, &towards)
             .ok_or_else(|| {
                 no_progress(k, format!("no feasible push direction at ({:.4}, {:.4})", contact.x, contact.y))
             })?;

@@ -6,6 +6,7 @@
 //! from the visible border of the footprint. Push points near the grasping gripper are invalid.
 
 use super::context::PlanningContext;
+use super::slice::SurfaceNear;
 use crate::geometry::{cross2, unit_at, PlanarGrasp};
 use nalgebra::{Point3, Rotation2, Vector2};
 use serde::Serialize;
@@ -33,10 +34,12 @@ impl PlanningContext<'_> {
     fn surface_at(&self, at: &Vector2<f64>) -> Option<(Vector2<f64>, f64)> {
         let border = self.map.border_normal(at, self.normal_radius);
         match self.map.surface_normal_near(self.cloud, &self.plane, at, self.normal_radius) {
-            Some((n, height)) => match border {
-                Some(b) if n.dot(&b) < 0.0 => Some((-n, height)),
-                _ => Some((n, height)),
+            Some(SurfaceNear::Face { normal, height }) => match border {
+                // Estimated normals may point inwards; the footprint says which way is out.
+                Some(b) if normal.dot(&b) < 0.0 => Some((-normal, height)),
+                _ => Some((normal, height)),
             },
+            Some(SurfaceNear::Ambiguous) => None,
             None => border.map(|b| (b, 0.0)),
         }
     }
@@ -134,6 +137,28 @@ impl PlanningContext<'_> {
             }
         }
         None
+    }
+
+    /// The feasible translation closest to `towards` (Algorithm 3, line 14): the first candidate
+    /// direction with a push point. A candidate turned off `towards` is snapped to the normal of
+    /// the face it pushes when that push is feasible too: a push along a face's normal is the one
+    /// a pusher executes most reliably, and consecutive steps against one face then share one
+    /// direction and merge into one push (section III-G).
+    pub fn feasible_direction(&self, grasp: &PlanarGrasp, towards: &Vector2<f64>) -> Option<(Vector2<f64>, PushPoint)> {
+        let (d, push) = self
+            .candidate_directions(towards)
+            .into_iter()
+            .find_map(|d| self.translation_push(grasp, &d).map(|p| (d, p)))?;
+        if crate::geometry::angle_between(&d, towards) < 1e-9 {
+            return Some((d, push));
+        }
+        let normal = push.normal_plane;
+        match self.translation_push(grasp, &normal) {
+            Some(snapped) if crate::geometry::angle_between(&snapped.normal_plane, &normal) < 1e-3 => {
+                Some((normal, snapped))
+            }
+            _ => Some((d, push)),
+        }
     }
 
     /// Candidate fingertip directions for the goal direction `towards` (unit): `towards` turned

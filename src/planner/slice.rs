@@ -2,11 +2,12 @@
 //! planner queries: where the fingertip may slide, what would hit the finger, and the object's
 //! footprint whose border receives the pushes (section III-D).
 //!
-//! Every cloud point is projected on the plane π and binned in square cells. Per cell the map keeps
-//! the lowest height z̃ᵀ(p̃ − p̃0) (the surface the fingertip meets first along z̃). A cell is
-//! *support* when that surface is in P_s (|height| < ε), an *obstacle* when it stands above it
-//! (height < −ε: it would hit the finger), and in the *footprint* when any point projects into
-//! it. Gaps from sparse sampling are closed morphologically, filling only cells without data.
+//! Every cloud point is projected on the plane π and binned in square cells by its height
+//! z̃ᵀ(p̃ − p̃0). A cell is an *obstacle* when a point stands above the sliding area (height < −ε:
+//! the surface the fingertip or finger meets first along z̃ is not P_s), *support* when it holds a
+//! point of P_s (|height| < ε) and no obstacle, and in the *footprint* when any point projects
+//! into it. Gaps from sparse sampling in the support and the footprint are closed
+//! morphologically and holes in the footprint filled; obstacles are never closed over.
 
 use super::Coverage;
 use crate::cloud::PointCloud;
@@ -59,9 +60,8 @@ pub struct SliceMap {
     cell: f64,
     width: usize,
     height: usize,
-    epsilon: f64,
     coverage: Coverage,
-    lowest: Vec<f64>,
+    has_data: Vec<bool>,
     support: Vec<bool>,
     obstacle: Vec<bool>,
     footprint: Vec<bool>,
@@ -69,6 +69,24 @@ pub struct SliceMap {
     cell_start: Vec<u32>,
     cell_points: Vec<u32>,
 }
+
+/// The surface of the cloud near a border point (section III-E's opposite surface).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SurfaceNear {
+    /// One face: its outward in-plane normal and the mean height of its points.
+    Face {
+        /// Unit normal, sliding-plane frame.
+        normal: Vector2<f64>,
+        /// Mean height z̃ᵀ(p̃ − p̃0) of the face's points, metres.
+        height: f64,
+    },
+    /// Surfaces whose normals disagree (a corner): no direction to push along.
+    Ambiguous,
+}
+
+/// Mean resultant length of unit normals below which they do not describe one face (≈ 18°
+/// of spread; a right-angled corner gives 0.71).
+const MIN_NORMAL_AGREEMENT: f64 = 0.95;
 
 /// Upper bound on the number of cells of a map; coarser cells are used beyond it.
 const MAX_CELLS: usize = 4_000_000;
@@ -94,14 +112,13 @@ impl SliceMap {
         lo -= Vector2::repeat(margin);
         hi += Vector2::repeat(margin);
         let extent = hi - lo;
-        let mut cell = resolution.max(typical_spacing(cloud) * 0.75);
+        let mut cell = resolution.max(typical_spacing(cloud) * 1.5);
         while (extent.x / cell).ceil() * (extent.y / cell).ceil() > MAX_CELLS as f64 {
             cell *= 1.5;
         }
         let width = ((extent.x / cell).ceil() as usize).max(1);
         let height = ((extent.y / cell).ceil() as usize).max(1);
         let n = width * height;
-        let mut lowest = vec![f64::INFINITY; n];
         let mut counts = vec![0u32; n + 1];
         let index = |p: &Vector2<f64>| {
             let i = (((p.x - lo.x) / cell) as usize).min(width - 1);
@@ -109,8 +126,7 @@ impl SliceMap {
             j * width + i
         };
         let cells: Vec<usize> = projected.iter().map(index).collect();
-        for (&c, &h) in cells.iter().zip(&heights) {
-            lowest[c] = lowest[c].min(h);
+        for &c in &cells {
             counts[c + 1] += 1;
         }
         for c in 0..n {
@@ -123,21 +139,27 @@ impl SliceMap {
             cell_points[fill[c] as usize] = i as u32;
             fill[c] += 1;
         }
-        let has_data: Vec<bool> = lowest.iter().map(|h| h.is_finite()).collect();
-        let obstacle: Vec<bool> = lowest.iter().map(|&h| h < -epsilon).collect();
-        let raw_support: Vec<bool> = lowest.iter().map(|&h| h.abs() < epsilon).collect();
+        let has_data: Vec<bool> = (0..n).map(|c| cell_start[c + 1] > cell_start[c]).collect();
+        let mut obstacle = vec![false; n];
+        let mut raw_support = vec![false; n];
+        for (&c, &h) in cells.iter().zip(&heights) {
+            if h < -epsilon {
+                obstacle[c] = true;
+            } else if h.abs() < epsilon {
+                raw_support[c] = true;
+            }
+        }
         let closed_support = close(&raw_support, width, height);
         let closed_footprint = close(&has_data, width, height);
-        let support = (0..n).map(|c| raw_support[c] || (closed_support[c] && !has_data[c])).collect();
-        let footprint = (0..n).map(|c| has_data[c] || closed_footprint[c]).collect();
+        let support = (0..n).map(|c| closed_support[c] && !obstacle[c]).collect();
+        let footprint = fill_holes((0..n).map(|c| has_data[c] || closed_footprint[c]).collect(), width, height);
         Self {
             origin: lo,
             cell,
             width,
             height,
-            epsilon,
             coverage,
-            lowest,
+            has_data,
             support,
             obstacle,
             footprint,
@@ -191,7 +213,7 @@ impl SliceMap {
                 }
             }
         }
-        self.support[c] || (!self.lowest[c].is_finite() && self.coverage == Coverage::Partial)
+        self.support[c] || (!self.has_data[c] && self.coverage == Coverage::Partial)
     }
 
     /// Centres of obstacle cells within `radius` of `p`.
@@ -229,44 +251,49 @@ impl SliceMap {
         last_inside
     }
 
-    /// The outward normal of the footprint's border near `at`, from the centroid of the footprint
-    /// cells in a disc of `radius` (it lies inwards of a straight border).
+    /// The outward normal of the footprint's border near `at`: perpendicular to the line fitted
+    /// to the border cells in a disc of `radius`, pointing away from the footprint cells there.
+    /// `None` where the border is not straight (a corner has no normal to push along).
     pub fn border_normal(&self, at: &Vector2<f64>, radius: f64) -> Option<Vector2<f64>> {
-        let (mut sum, mut inside, mut total) = (Vector2::zeros(), 0usize, 0usize);
+        let (mut inward, mut inside, mut total) = (Vector2::zeros(), 0usize, 0usize);
+        let mut edge: Vec<Vector2<f64>> = Vec::new();
         for c in self.cells_near(at, radius) {
             total += 1;
             if self.footprint[c] {
-                sum += self.center(c) - at;
+                inward += self.center(c) - at;
                 inside += 1;
+                if self.on_border(c) {
+                    edge.push(self.center(c));
+                }
             }
         }
         if inside == 0 || inside == total {
             return None;
         }
-        (-sum / inside as f64).try_normalize(1e-9)
+        let along = line_direction(&edge)?;
+        let normal = crate::geometry::perp(&along);
+        Some(if normal.dot(&inward) > 0.0 { -normal } else { normal })
     }
 
-    /// Cells of the footprint with a neighbour outside it, with their outward normals.
+    fn on_border(&self, c: usize) -> bool {
+        let (i, j) = ((c % self.width) as isize, (c / self.width) as isize);
+        let outside = |ni: isize, nj: isize| {
+            ni < 0 || nj < 0 || ni as usize >= self.width || nj as usize >= self.height
+                || !self.footprint[nj as usize * self.width + ni as usize]
+        };
+        outside(i + 1, j) || outside(i - 1, j) || outside(i, j + 1) || outside(i, j - 1)
+    }
+
+    /// Cells of the footprint with a neighbour outside it, with their outward normals (where the
+    /// border is straight enough to have one).
     pub fn border(&self, normal_radius: f64) -> Vec<(Vector2<f64>, Vector2<f64>)> {
-        let mut out = Vec::new();
-        for c in 0..self.footprint.len() {
-            if !self.footprint[c] {
-                continue;
-            }
-            let (i, j) = (c % self.width, c / self.width);
-            let outside = |ni: isize, nj: isize| {
-                ni < 0 || nj < 0 || ni as usize >= self.width || nj as usize >= self.height
-                    || !self.footprint[nj as usize * self.width + ni as usize]
-            };
-            let (i, j) = (i as isize, j as isize);
-            if outside(i + 1, j) || outside(i - 1, j) || outside(i, j + 1) || outside(i, j - 1) {
+        (0..self.footprint.len())
+            .filter(|&c| self.footprint[c] && self.on_border(c))
+            .filter_map(|c| {
                 let center = self.center(c);
-                if let Some(n) = self.border_normal(&center, normal_radius) {
-                    out.push((center, n));
-                }
-            }
-        }
-        out
+                self.border_normal(&center, normal_radius).map(|n| (center, n))
+            })
+            .collect()
     }
 
     /// The "opposite surface" of section III-E near `at`: the mean in-plane direction of the
@@ -278,7 +305,7 @@ impl SliceMap {
         plane: &SlidingPlane,
         at: &Vector2<f64>,
         radius: f64,
-    ) -> Option<(Vector2<f64>, f64)> {
+    ) -> Option<SurfaceNear> {
         let normals = cloud.normals()?;
         let (mut sum, mut height, mut count) = (Vector2::zeros(), 0.0, 0usize);
         for c in self.cells_near(at, radius) {
@@ -298,12 +325,11 @@ impl SliceMap {
         if count < 3 {
             return None;
         }
-        Some((sum.try_normalize(1e-9)?, height / count as f64))
-    }
-
-    /// ε of the map (the support band).
-    pub fn epsilon(&self) -> f64 {
-        self.epsilon
+        // Normals that disagree (a corner, an edge between faces) define no face to push.
+        if sum.norm() / (count as f64) < MIN_NORMAL_AGREEMENT {
+            return Some(SurfaceNear::Ambiguous);
+        }
+        Some(SurfaceNear::Face { normal: sum.normalize(), height: height / count as f64 })
     }
 }
 
@@ -325,6 +351,57 @@ fn typical_spacing(cloud: &PointCloud) -> f64 {
     }
     let mid = spacings.len() / 2;
     *spacings.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// The direction of the line through `points` (principal axis), or `None` when they do not lie
+/// along a line (the smaller principal variance is not small against the larger).
+fn line_direction(points: &[Vector2<f64>]) -> Option<Vector2<f64>> {
+    if points.len() < 2 {
+        return None;
+    }
+    let mean = points.iter().sum::<Vector2<f64>>() / points.len() as f64;
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for p in points {
+        let d = p - mean;
+        sxx += d.x * d.x;
+        sxy += d.x * d.y;
+        syy += d.y * d.y;
+    }
+    let half_trace = (sxx + syy) / 2.0;
+    let spread = (((sxx - syy) / 2.0).powi(2) + sxy * sxy).sqrt();
+    let (large, small) = (half_trace + spread, half_trace - spread);
+    if large <= 0.0 || small > 0.1 * large {
+        return None;
+    }
+    let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    Some(Vector2::new(angle.cos(), angle.sin()))
+}
+
+/// The footprint with its holes filled: cells that cannot be reached from the map's edge without
+/// crossing the footprint are unseen parts of the object (an occlusion in a partial view), not
+/// outside it, so no push is planned at their rim.
+fn fill_holes(mut footprint: Vec<bool>, width: usize, height: usize) -> Vec<bool> {
+    let mut outside = vec![false; footprint.len()];
+    let mut stack: Vec<usize> = (0..width)
+        .flat_map(|i| [i, (height - 1) * width + i])
+        .chain((0..height).flat_map(|j| [j * width, j * width + width - 1]))
+        .filter(|&c| !footprint[c])
+        .collect();
+    while let Some(c) = stack.pop() {
+        if outside[c] || footprint[c] {
+            continue;
+        }
+        outside[c] = true;
+        let (i, j) = (c % width, c / width);
+        if i > 0 { stack.push(c - 1); }
+        if i + 1 < width { stack.push(c + 1); }
+        if j > 0 { stack.push(c - width); }
+        if j + 1 < height { stack.push(c + width); }
+    }
+    for (cell, out) in footprint.iter_mut().zip(outside) {
+        *cell = !out;
+    }
+    footprint
 }
 
 /// Morphological closing (3×3 dilation, then erosion) of a boolean grid.

@@ -1,7 +1,8 @@
 //! Object models: a mesh loaded from a file, or one of the paper's objects built from primitives
 //! (the hammer of Fig. 6, the glue bottle of Fig. 8, the plug box of Fig. 10, the spatula of
 //! Fig. 12), each resting on the table with its object frame at the centre of its bounding box,
-//! z up, x along its length.
+//! z up, x along its length. Touching primitives overlap by a few millimetres so that the faces
+//! they share lie strictly inside the union and are not sampled.
 
 use crate::cloud::{sample_surface, MeshSampling, PointCloud};
 use crate::geometry::Pose;
@@ -93,19 +94,19 @@ impl ProceduralShape {
     fn parts(&self) -> Vec<Part> {
         match self {
             ProceduralShape::Hammer => vec![
-                Part::Cylinder { pose: along_x([-0.02, 0.0, 0.0]), half_height: 0.13, radius: 0.015 },
+                Part::Cylinder { pose: along_x([-0.015, 0.0, 0.0]), half_height: 0.135, radius: 0.015 },
                 Part::Box { pose: at([0.13, 0.0, 0.0]), half_extents: Vector3::new(0.02, 0.06, 0.025) },
             ],
             ProceduralShape::GlueBottle => vec![
                 Part::Cylinder { pose: along_x([0.0, 0.0, 0.0]), half_height: 0.06, radius: 0.03 },
-                Part::Cylinder { pose: along_x([0.075, 0.0, 0.0]), half_height: 0.015, radius: 0.014 },
-                Part::Cylinder { pose: along_x([0.1, 0.0, 0.0]), half_height: 0.01, radius: 0.009 },
+                Part::Cylinder { pose: along_x([0.0725, 0.0, 0.0]), half_height: 0.0175, radius: 0.014 },
+                Part::Cylinder { pose: along_x([0.0975, 0.0, 0.0]), half_height: 0.0125, radius: 0.009 },
             ],
             ProceduralShape::PlugBox => {
                 vec![Part::Box { pose: at([0.0, 0.0, 0.0]), half_extents: Vector3::new(0.06, 0.04, 0.0125) }]
             }
             ProceduralShape::Spatula => vec![
-                Part::Box { pose: at([-0.05, 0.0, 0.0]), half_extents: Vector3::new(0.1, 0.01, 0.004) },
+                Part::Box { pose: at([-0.0475, 0.0, 0.0]), half_extents: Vector3::new(0.1025, 0.01, 0.004) },
                 Part::Box { pose: at([0.09, 0.0, -0.0025]), half_extents: Vector3::new(0.04, 0.03, 0.0015) },
             ],
         }

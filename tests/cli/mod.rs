@@ -1,0 +1,3 @@
+//! The `inhand` binary's interface: flags, JSON, exit codes.
+
+mod plan;

@@ -1,0 +1,74 @@
+//! `inhand plan`: every shipped scenario plans; JSON follows the interface; exit codes 0/1/2.
+
+use crate::support::repo_path;
+use std::process::Command;
+
+fn inhand(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_inhand")).args(args).output().expect("the binary runs");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+#[test]
+fn every_shipped_scenario_is_accepted_by_plan() {
+    let dir = repo_path("scenarios");
+    let mut count = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let (code, stdout, stderr) = inhand(&["plan", "--scenario", path.to_str().unwrap(), "--json"]);
+            assert_eq!(code, 0, "{}: {stderr}", path.display());
+            let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+            assert_eq!(json["schema_version"], 1);
+            assert_eq!(json["feasible"], true);
+            count += 1;
+        }
+    }
+    assert!(count >= 4);
+}
+
+#[test]
+fn plan_json_matches_the_interface() {
+    let scenario = repo_path("scenarios/paper_spatula.toml");
+    let (code, stdout, _) = inhand(&["plan", "--scenario", scenario.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0);
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let pushes = json["pushes"].as_array().unwrap();
+    assert_eq!(pushes[0]["kind"], "rotation");
+    assert!(pushes[0]["translation"].is_null());
+    assert_eq!(pushes[1]["kind"], "translation");
+    assert!(pushes[1]["rotation"].is_null());
+    let direction: Vec<f64> = serde_json::from_value(pushes[1]["push_direction"].clone()).unwrap();
+    assert!((direction.iter().map(|c| c * c).sum::<f64>() - 1.0).abs() < 1e-9, "unit push direction");
+    assert_eq!(pushes[1]["push_point"].as_array().unwrap().len(), 3);
+    let translations = json["translations"].as_array().unwrap();
+    let rotations = json["rotations"].as_array().unwrap();
+    assert_eq!(rotations.len(), translations.len() + 1);
+    let final_contact: Vec<f64> = serde_json::from_value(json["final_contact"].clone()).unwrap();
+    assert!((final_contact[0] - 0.05).abs() < 1e-9 && final_contact[1].abs() < 1e-9);
+}
+
+#[test]
+fn plan_exit_codes_say_infeasible_or_invalid() {
+    let regrasp = repo_path("tests/fixtures/regrasp_needed.toml");
+    let (code, stdout, _) = inhand(&["plan", "--scenario", regrasp.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 2);
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["feasible"], false);
+    assert_eq!(json["reason"], "regrasp_needed");
+
+    let off = repo_path("tests/fixtures/goal_off_object.toml");
+    let (code, stdout, _) = inhand(&["plan", "--scenario", off.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 2);
+    assert!(stdout.contains("\"reason\":\"goal_off_object\""), "{stdout}");
+
+    for bad in ["tests/fixtures/bad_syntax.toml", "tests/fixtures/missing_mesh.toml", "tests/fixtures/nan_contact.toml"] {
+        let path = repo_path(bad);
+        let (code, stdout, stderr) = inhand(&["plan", "--scenario", path.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 1, "{bad}: {stderr}");
+        assert!(stdout.is_empty());
+        assert_eq!(stderr.trim().lines().count(), 1, "one-line error for {bad}: {stderr}");
+        assert!(stderr.contains(".toml") || stderr.contains("missing.stl"), "the error names the file: {stderr}");
+    }
+    let (code, _, _) = inhand(&["plan", "--scenario", "/nonexistent.toml"]);
+    assert_eq!(code, 1);
+}

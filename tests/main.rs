@@ -1,0 +1,5 @@
+//! All integration tests in one binary (each test binary links the whole stack).
+
+mod cli;
+mod planner;
+mod support;
