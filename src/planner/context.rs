@@ -2,12 +2,23 @@
 //! planar maps, the finger, and the derived constants, built once per call.
 
 use super::finger::FingerModel;
-use super::slice::SliceMap;
+use super::slice::{MapSettings, SliceMap};
 use super::{Coverage, PlannerConfig};
 use crate::cloud::PointCloud;
 use crate::geometry::{angle_of, PlanarGrasp, SlidingPlane};
 use nalgebra::{Vector2, Vector3};
 use std::collections::BTreeSet;
+
+/// A point of the footprint's border with the surface there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct BorderPoint {
+    /// Plane frame, metres.
+    pub point: Vector2<f64>,
+    /// Outward unit normal, plane frame.
+    pub normal: Vector2<f64>,
+    /// Height z̃ᵀ(p̃ − p̃0) of the surface pushed, metres.
+    pub height: f64,
+}
 
 /// The planner's view of one task.
 #[derive(Debug)]
@@ -17,8 +28,8 @@ pub struct PlanningContext<'a> {
     pub(super) config: &'a PlannerConfig,
     pub(super) map: SliceMap,
     pub(super) finger: FingerModel,
-    /// Border cells of the footprint with their outward normals (rotational push candidates).
-    pub(super) border: Vec<(Vector2<f64>, Vector2<f64>)>,
+    /// The footprint's border where it has a normal: the surfaces a pusher can push.
+    pub(super) border: Vec<BorderPoint>,
     /// Distinct directions of the border normals, radians (translation candidates).
     pub(super) normal_directions: Vec<f64>,
     /// The pushing arm's side projected on the plane, when configured.
@@ -30,13 +41,29 @@ pub struct PlanningContext<'a> {
 impl<'a> PlanningContext<'a> {
     /// Builds the maps of `cloud` around `plane`.
     pub fn new(cloud: &'a PointCloud, plane: SlidingPlane, coverage: Coverage, config: &'a PlannerConfig) -> Self {
-        let margin = config.finger_length + 0.02;
-        let map = SliceMap::new(cloud, &plane, config.epsilon, config.grid_resolution, margin, coverage);
+        Self::with_settings(cloud, plane, MapSettings::for_planner(config, coverage), config)
+    }
+
+    /// Builds the maps of `cloud` around `plane` with explicit map settings.
+    pub fn with_settings(
+        cloud: &'a PointCloud,
+        plane: SlidingPlane,
+        settings: MapSettings,
+        config: &'a PlannerConfig,
+    ) -> Self {
+        let map = SliceMap::new(cloud, &plane, &settings);
         let normal_radius = (3.0 * map.cell_size()).max(0.006);
-        let border = map.border(normal_radius);
+        let border: Vec<BorderPoint> = map
+            .border_cells()
+            .into_iter()
+            .filter_map(|point| {
+                let (normal, height) = map.surface_at(cloud, &plane, &point, normal_radius)?;
+                Some(BorderPoint { point, normal, height })
+            })
+            .collect();
         // Directions quantised to 0.5° so that a straight face contributes one candidate.
         let quantum = 0.5f64.to_radians();
-        let keys: BTreeSet<i64> = border.iter().map(|(_, n)| (angle_of(n) / quantum).round() as i64).collect();
+        let keys: BTreeSet<i64> = border.iter().map(|b| (angle_of(&b.normal) / quantum).round() as i64).collect();
         let normal_directions = keys.into_iter().map(|k| k as f64 * quantum).collect();
         let pusher_side_plane = config
             .pusher_side

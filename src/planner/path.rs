@@ -2,7 +2,7 @@
 
 use super::context::PlanningContext;
 use super::push::PushPoint;
-use super::slice::{goal_visibility, GoalVisibility};
+use super::slice::{goal_visibility, GoalVisibility, MapSettings};
 use super::{merge, Coverage, GoalContact, Plan, PlanRequest, PlannerConfig};
 use crate::geometry::{PlanarGrasp, SlidingPlane, Tolerance};
 use crate::{Error, Infeasible, Result};
@@ -37,14 +37,17 @@ pub fn in_hand_path(request: &PlanRequest<'_>, config: &PlannerConfig) -> Result
         GoalContact::Offset(offset) => (plane.to_object(&offset, 0.0), offset),
         GoalContact::Contact(p) => (p, plane.project(&p)),
     };
+    let mut settings = MapSettings::for_planner(config, request.coverage);
     match goal_visibility(cloud, &plane, &goal_object, config.epsilon, config.delta) {
         GoalVisibility::OffSlidingArea => return Err(Infeasible::RegraspNeeded.into()),
         GoalVisibility::NotVisible if request.coverage == Coverage::Full => {
             return Err(Infeasible::GoalOffObject.into());
         }
-        _ => {}
+        // Not visible in a partial view: assume the goal area lies on the plane, free (III-D).
+        GoalVisibility::NotVisible => settings.assumed_free = Some((goal_plane, config.delta)),
+        GoalVisibility::OnSlidingArea => {}
     }
-    let context = PlanningContext::new(cloud, plane, request.coverage, config);
+    let context = PlanningContext::with_settings(cloud, plane, settings, config);
     let goal = PlanarGrasp::new(goal_plane, request.goal.angle);
     let initial = PlanarGrasp::new(Vector2::zeros(), request.initial.angle);
     let tolerance = Tolerance::from_paper(config.delta, config.r_delta);

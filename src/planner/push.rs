@@ -6,7 +6,6 @@
 //! from the visible border of the footprint. Push points near the grasping gripper are invalid.
 
 use super::context::PlanningContext;
-use super::slice::SurfaceNear;
 use crate::geometry::{cross2, unit_at, PlanarGrasp};
 use nalgebra::{Point3, Rotation2, Vector2};
 use serde::Serialize;
@@ -25,23 +24,15 @@ pub struct PushPoint {
     pub normal_plane: Vector2<f64>,
 }
 
+/// The largest angle between a candidate direction and the direction to the goal, radians.
+const MAX_TURN_FROM_GOAL: f64 = std::f64::consts::FRAC_PI_2 + 1e-9;
+
 /// How far outside the push point the pusher's approach must be free of the object, metres.
 const APPROACH_LENGTH: f64 = 0.02;
 
 impl PlanningContext<'_> {
-    /// The outward normal at a border point and the height of the surface there: the opposite
-    /// surface's normal when the cloud has one, otherwise the footprint border's.
     fn surface_at(&self, at: &Vector2<f64>) -> Option<(Vector2<f64>, f64)> {
-        let border = self.map.border_normal(at, self.normal_radius);
-        match self.map.surface_normal_near(self.cloud, &self.plane, at, self.normal_radius) {
-            Some(SurfaceNear::Face { normal, height }) => match border {
-                // Estimated normals may point inwards; the footprint says which way is out.
-                Some(b) if normal.dot(&b) < 0.0 => Some((-normal, height)),
-                _ => Some((normal, height)),
-            },
-            Some(SurfaceNear::Ambiguous) => None,
-            None => border.map(|b| (b, 0.0)),
-        }
+        self.map.surface_at(self.cloud, &self.plane, at, self.normal_radius)
     }
 
     /// |n⊥·d| / (‖n⊥‖‖d‖) for unit n and d: the sine of the angle between them.
@@ -50,12 +41,15 @@ impl PlanningContext<'_> {
     }
 
     /// Whether `point` keeps `gripper_clearance` from the grasping gripper at `grasp`: its
-    /// finger and body, modelled as a band of the finger's width along the finger direction.
+    /// finger and body, modelled as a band of the finger's width that starts a quarter width
+    /// before the contact (the fingertip's rounded end) and runs along the finger direction.
     pub(super) fn clear_of_gripper(&self, grasp: &PlanarGrasp, point: &Vector2<f64>) -> bool {
         let f = grasp.finger_direction();
         let rel = point - grasp.contact;
-        let along = rel.dot(&f).max(0.0);
-        (rel - f * along).norm() - self.config.finger_width / 2.0 >= self.config.gripper_clearance
+        let half_width = self.config.finger_width / 2.0;
+        let behind_tip = (-self.config.finger_width / 4.0 - rel.dot(&f)).max(0.0);
+        let beside = (cross2(&f, &rel).abs() - half_width).max(0.0);
+        behind_tip.hypot(beside) >= self.config.gripper_clearance
     }
 
     /// Whether the pusher can come to `point` along `motion` without touching the object first.
@@ -106,7 +100,8 @@ impl PlanningContext<'_> {
                 let turns: &[i32] = if j == 0 { &[0] } else { &[1, -1] };
                 for &turn in turns {
                     let u = Rotation2::new(turn as f64 * j as f64 * self.config.r_delta) * base;
-                    for (q, n) in &self.border {
+                    for border in &self.border {
+                        let (q, n) = (&border.point, &border.normal);
                         let rel = q - grasp.contact;
                         let valid = cross2(&f, &rel) * side > 0.0
                             && cross2(&rel, &u) * object_turn > 0.0
@@ -120,10 +115,9 @@ impl PlanningContext<'_> {
                         let faces_pusher = pusher.is_some_and(|p| n.dot(&p) > 0.0);
                         let score = (faces_pusher, rel.norm());
                         if best.as_ref().is_none_or(|(s, _)| score > *s) {
-                            let height = self.surface_at(q).map_or(0.0, |(_, h)| h);
                             let point = PushPoint {
                                 point_plane: *q,
-                                point_object: self.plane.to_object(q, height),
+                                point_object: self.plane.to_object(q, border.height),
                                 direction_plane: u,
                                 normal_plane: *n,
                             };
@@ -146,7 +140,7 @@ impl PlanningContext<'_> {
     /// direction and merge into one push (section III-G).
     pub fn feasible_direction(&self, grasp: &PlanarGrasp, towards: &Vector2<f64>) -> Option<(Vector2<f64>, PushPoint)> {
         let (d, push) = self
-            .candidate_directions(towards)
+            .candidate_directions(&grasp.contact, towards)
             .into_iter()
             .find_map(|d| self.translation_push(grasp, &d).map(|p| (d, p)))?;
         if crate::geometry::angle_between(&d, towards) < 1e-9 {
@@ -161,20 +155,36 @@ impl PlanningContext<'_> {
         }
     }
 
-    /// Candidate fingertip directions for the goal direction `towards` (unit): `towards` turned
-    /// in steps of r_Δ, and the border normals' directions (so that a push aligned with a face is
-    /// not lost to the discretisation), nearest to `towards` first.
-    pub fn candidate_directions(&self, towards: &Vector2<f64>) -> Vec<Vector2<f64>> {
-        let steps = (std::f64::consts::PI / self.config.r_delta).floor() as i32;
+    /// Candidate fingertip directions at `contact` for the goal direction `towards` (unit):
+    /// `towards` turned in steps of r_Δ, the border normals' directions (so that a push aligned
+    /// with a face is not lost to the discretisation), and the directions towards border points
+    /// that face the contact, nearest to `towards` first. None turns more than 90° from
+    /// `towards`: a step that takes the contact away from the goal is never "as close as
+    /// possible" to it (section III-F), and the greedy path would wander off.
+    pub fn candidate_directions(&self, contact: &Vector2<f64>, towards: &Vector2<f64>) -> Vec<Vector2<f64>> {
+        let steps = (MAX_TURN_FROM_GOAL / self.config.r_delta).floor() as i32;
         let mut candidates: Vec<(f64, Vector2<f64>)> = (-steps..=steps)
             .map(|k| {
                 let angle = k as f64 * self.config.r_delta;
                 (angle.abs(), Rotation2::new(angle) * towards)
             })
             .collect();
-        candidates.extend(self.normal_directions.iter().map(|&a| {
-            let n = unit_at(a);
-            (crate::geometry::angle_between(&n, towards), n)
+        candidates.extend(
+            self.normal_directions
+                .iter()
+                .map(|&a| {
+                    let n = unit_at(a);
+                    (crate::geometry::angle_between(&n, towards), n)
+                })
+                .filter(|(angle, _)| *angle <= MAX_TURN_FROM_GOAL),
+        );
+        // The directions towards border points whose normal passes (within η) through the
+        // contact: on curved borders these are the only feasible pushes, and they are narrow.
+        candidates.extend(self.border.iter().filter_map(|b| {
+            let d = (b.point - contact).try_normalize(1e-9)?;
+            let facing = b.normal.dot(&d) > 0.0 && Self::misalignment(&b.normal, &d) <= self.config.eta;
+            let angle = crate::geometry::angle_between(&d, towards);
+            (facing && angle <= MAX_TURN_FROM_GOAL).then_some((angle, d))
         }));
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(cross2(&a.1, towards).total_cmp(&cross2(&b.1, towards))));
         candidates.into_iter().map(|(_, d)| d).collect()

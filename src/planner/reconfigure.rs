@@ -93,7 +93,7 @@ impl PlanningContext<'_> {
         remaining: f64,
     ) -> Option<(Vector2<f64>, PushPoint)> {
         let grasp = PlanarGrasp::new(*contact, angle);
-        self.candidate_directions(towards).into_iter().find_map(|d| {
+        self.candidate_directions(contact, towards).into_iter().find_map(|d| {
             let step = self.step_length(&d, towards, remaining);
             let next = contact + d * step;
             if !self.segment_admissible(contact, &next, angle) {

@@ -88,20 +88,46 @@ pub enum SurfaceNear {
 /// of spread; a right-angled corner gives 0.71).
 const MIN_NORMAL_AGREEMENT: f64 = 0.95;
 
+/// How to build a [`SliceMap`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapSettings {
+    /// ε of eq. 1, metres.
+    pub epsilon: f64,
+    /// The cell size asked for, metres (coarsened for sparse clouds and huge extents).
+    pub resolution: f64,
+    /// Empty space kept around the footprint, metres.
+    pub margin: f64,
+    /// Whether the cloud is the whole object or a partial view.
+    pub coverage: Coverage,
+    /// In a partial view, gaps in the footprint up to twice this wide are closed (the band a
+    /// finger hides), metres.
+    pub occlusion_radius: f64,
+    /// A disc (centre, radius; plane frame) assumed to be on the object although unseen: the goal
+    /// area when P_d = ∅ (section III-D).
+    pub assumed_free: Option<(Vector2<f64>, f64)>,
+}
+
+impl MapSettings {
+    /// The settings Algorithm 3 uses for a cloud of this coverage.
+    pub fn for_planner(config: &super::PlannerConfig, coverage: Coverage) -> Self {
+        Self {
+            epsilon: config.epsilon,
+            resolution: config.grid_resolution,
+            margin: config.finger_length + 0.02,
+            coverage,
+            occlusion_radius: config.finger_width / 2.0 + config.grid_resolution,
+            assumed_free: None,
+        }
+    }
+}
+
 /// Upper bound on the number of cells of a map; coarser cells are used beyond it.
 const MAX_CELLS: usize = 4_000_000;
 
 impl SliceMap {
-    /// Bins `cloud` on `plane` with cells of about `resolution` (coarsened for sparse clouds and
-    /// huge extents), leaving `margin` of empty space around the footprint.
-    pub fn new(
-        cloud: &PointCloud,
-        plane: &SlidingPlane,
-        epsilon: f64,
-        resolution: f64,
-        margin: f64,
-        coverage: Coverage,
-    ) -> Self {
+    /// Bins `cloud` on `plane` as `settings` say.
+    pub fn new(cloud: &PointCloud, plane: &SlidingPlane, settings: &MapSettings) -> Self {
+        let MapSettings { epsilon, resolution, margin, coverage, occlusion_radius, assumed_free } = *settings;
         let projected: Vec<Vector2<f64>> = cloud.points().iter().map(|p| plane.project(p)).collect();
         let heights: Vec<f64> = cloud.points().iter().map(|p| plane.height(p)).collect();
         let (mut lo, mut hi) = (projected[0], projected[0]);
@@ -149,10 +175,25 @@ impl SliceMap {
                 raw_support[c] = true;
             }
         }
-        let closed_support = close(&raw_support, width, height);
-        let closed_footprint = close(&has_data, width, height);
+        let closed_support = close(&raw_support, width, height, 1);
+        // A partial view has gaps where the fingers hide the object: close over them.
+        let gap = match coverage {
+            Coverage::Full => 1,
+            Coverage::Partial => ((occlusion_radius / cell).ceil() as usize).max(1),
+        };
+        let mut footprint = close(&has_data, width, height, gap);
+        if let Some((center, radius)) = assumed_free {
+            for (c, cell_in) in footprint.iter_mut().enumerate() {
+                let (i, j) = (c % width, c / width);
+                let p = lo + Vector2::new((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell);
+                *cell_in |= (p - center).norm() <= radius;
+            }
+        }
+        for (f, &d) in footprint.iter_mut().zip(&has_data) {
+            *f |= d;
+        }
+        let footprint = fill_holes(footprint, width, height);
         let support = (0..n).map(|c| closed_support[c] && !obstacle[c]).collect();
-        let footprint = fill_holes((0..n).map(|c| has_data[c] || closed_footprint[c]).collect(), width, height);
         Self {
             origin: lo,
             cell,
@@ -198,11 +239,12 @@ impl SliceMap {
     }
 
     /// The fingertip test of section III-F: the region of P nearest to `p` along z̃ must lie in
-    /// P_s. Where the cloud has no data, a full model means "off the object" and a partial view
-    /// means "unknown, assumed free" (section III-D).
+    /// P_s. Where the cloud has no data, a full model means "off the object"; a partial view means
+    /// "unknown, assumed free" (section III-D) inside the object's footprint, and off the object
+    /// outside it.
     pub fn fingertip_admissible(&self, p: &Vector2<f64>) -> bool {
         let Some(c) = self.cell_index(p) else {
-            return self.coverage == Coverage::Partial;
+            return false;
         };
         let (i, j) = ((c % self.width) as isize, (c / self.width) as isize);
         for (di, dj) in [(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)] {
@@ -213,7 +255,7 @@ impl SliceMap {
                 }
             }
         }
-        self.support[c] || (!self.has_data[c] && self.coverage == Coverage::Partial)
+        self.support[c] || (!self.has_data[c] && self.footprint[c] && self.coverage == Coverage::Partial)
     }
 
     /// Centres of obstacle cells within `radius` of `p`.
@@ -284,16 +326,9 @@ impl SliceMap {
         outside(i + 1, j) || outside(i - 1, j) || outside(i, j + 1) || outside(i, j - 1)
     }
 
-    /// Cells of the footprint with a neighbour outside it, with their outward normals (where the
-    /// border is straight enough to have one).
-    pub fn border(&self, normal_radius: f64) -> Vec<(Vector2<f64>, Vector2<f64>)> {
-        (0..self.footprint.len())
-            .filter(|&c| self.footprint[c] && self.on_border(c))
-            .filter_map(|c| {
-                let center = self.center(c);
-                self.border_normal(&center, normal_radius).map(|n| (center, n))
-            })
-            .collect()
+    /// Centres of the footprint's cells that have a neighbour outside it.
+    pub fn border_cells(&self) -> Vec<Vector2<f64>> {
+        (0..self.footprint.len()).filter(|&c| self.footprint[c] && self.on_border(c)).map(|c| self.center(c)).collect()
     }
 
     /// The "opposite surface" of section III-E near `at`: the mean in-plane direction of the
@@ -330,6 +365,30 @@ impl SliceMap {
             return Some(SurfaceNear::Ambiguous);
         }
         Some(SurfaceNear::Face { normal: sum.normalize(), height: height / count as f64 })
+    }
+}
+
+impl SliceMap {
+    /// The outward normal at a border point and the height of the surface there: the opposite
+    /// surface's normal when the cloud has one (section III-E), otherwise the footprint border's;
+    /// `None` at corners and where no border is found.
+    pub fn surface_at(
+        &self,
+        cloud: &PointCloud,
+        plane: &SlidingPlane,
+        at: &Vector2<f64>,
+        radius: f64,
+    ) -> Option<(Vector2<f64>, f64)> {
+        let border = self.border_normal(at, radius);
+        match self.surface_normal_near(cloud, plane, at, radius) {
+            Some(SurfaceNear::Face { normal, height }) => match border {
+                // Estimated normals may point inwards; the footprint says which way is out.
+                Some(b) if normal.dot(&b) < 0.0 => Some((-normal, height)),
+                _ => Some((normal, height)),
+            },
+            Some(SurfaceNear::Ambiguous) => None,
+            None => border.map(|b| (b, 0.0)),
+        }
     }
 }
 
@@ -404,27 +463,31 @@ fn fill_holes(mut footprint: Vec<bool>, width: usize, height: usize) -> Vec<bool
     footprint
 }
 
-/// Morphological closing (3×3 dilation, then erosion) of a boolean grid.
-fn close(cells: &[bool], width: usize, height: usize) -> Vec<bool> {
-    let pass = |input: &[bool], dilate: bool| -> Vec<bool> {
+/// Morphological closing (dilation, then erosion) of a boolean grid with a square of half-size
+/// `radius` cells, by running sums along rows and then columns.
+fn close(cells: &[bool], width: usize, height: usize, radius: usize) -> Vec<bool> {
+    let dilated = square_filter(cells, width, height, radius, false);
+    square_filter(&dilated, width, height, radius, true)
+}
+
+/// `erode = false`: a cell is set when any cell of its square is; `erode = true`: when all are
+/// (cells beyond the grid count as unset).
+fn square_filter(cells: &[bool], width: usize, height: usize, radius: usize, erode: bool) -> Vec<bool> {
+    let pass = |input: &[bool], len: usize, count: usize, at: &dyn Fn(usize, usize) -> usize| -> Vec<bool> {
         let mut out = vec![false; input.len()];
-        for j in 0..height {
-            for i in 0..width {
-                let mut any = false;
-                let mut all = true;
-                for dj in -1isize..=1 {
-                    for di in -1isize..=1 {
-                        let (ni, nj) = (i as isize + di, j as isize + dj);
-                        let v = ni >= 0 && nj >= 0 && (ni as usize) < width && (nj as usize) < height
-                            && input[nj as usize * width + ni as usize];
-                        any |= v;
-                        all &= v;
-                    }
-                }
-                out[j * width + i] = if dilate { any } else { all };
+        let mut prefix = vec![0u32; len + 1];
+        for line in 0..count {
+            for k in 0..len {
+                prefix[k + 1] = prefix[k] + input[at(line, k)] as u32;
+            }
+            for k in 0..len {
+                let (a, b) = (k.saturating_sub(radius), (k + radius + 1).min(len));
+                let set = prefix[b] - prefix[a];
+                out[at(line, k)] = if erode { set as usize == 2 * radius + 1 } else { set > 0 };
             }
         }
         out
     };
-    pass(&pass(cells, true), false)
+    let rows = pass(cells, width, height, &|j, i| j * width + i);
+    pass(&rows, height, width, &|i, j| j * width + i)
 }

@@ -4,7 +4,7 @@ use crate::support::{boxes_cloud, p3};
 use inhand::cloud::PointCloud;
 use inhand::geometry::{cross2, unit_at, ObjectGrasp, PlanarGrasp, SlidingPlane};
 use inhand::planner::finger::FingerModel;
-use inhand::planner::slice::SliceMap;
+use inhand::planner::slice::{MapSettings, SliceMap};
 use inhand::planner::{
     in_hand_path, Coverage, Goal, GoalContact, PlanRequest, PlannerConfig, PlanningContext, PushMotion,
 };
@@ -121,7 +121,7 @@ fn a_rotation_whose_sector_hits_the_object_is_refused() {
     let config = PlannerConfig::default();
     let grasp = top_grasp(0.0, 0.0, top, 0.0);
     let plane = SlidingPlane::new(grasp.contact, &grasp.closing_axis).unwrap();
-    let map = SliceMap::new(&cloud, &plane, config.epsilon, config.grid_resolution, 0.08, Coverage::Full);
+    let map = SliceMap::new(&cloud, &plane, &MapSettings::for_planner(&config, Coverage::Full));
     let finger = FingerModel { length: config.finger_length, width: config.finger_width };
     let start = PlanarGrasp::new(Vector2::zeros(), 0.0);
     assert!(!finger.body_collides(&map, &start));
