@@ -1,0 +1,205 @@
+//! The depth camera: a pinhole (Kinect v2 by default, section V) rendering the world by ray
+//! casting with parry — the object mesh through its BVH, the grippers' boxes, the table plane —
+//! in parallel over rows, then the noise model of [`DepthNoise`].
+
+use super::gripper::SurfaceLabel;
+use super::noise::{row_rng, DepthNoise};
+use super::world::World;
+use crate::geometry::Pose;
+use crate::perception::{CameraIntrinsics, DepthFrame};
+use crate::{Error, Result};
+use nalgebra::{Point3, Vector3};
+use parry3d_f64::query::{Ray, RayCast, RayIntersection};
+use parry3d_f64::shape::{Cuboid, HalfSpace};
+use rand::Rng;
+use rand_distr::StandardNormal;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The `[camera]` table. By default the camera hangs `height_above_target` above the grasp
+/// (the grasping fingertip's contact) looking straight down, as the Kinect above the robot in
+/// the paper, with the image's downward direction along `image_down` (−x of the world: towards
+/// the robot).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraConfig {
+    /// Intrinsics; default Kinect v2 (512×424, f = 365 px, millimetres).
+    pub intrinsics: CameraIntrinsics,
+    /// The camera's position in the world, metres; default `height_above_target` above the target.
+    pub eye: Option<[f64; 3]>,
+    /// The world point the optical axis goes through; default the grasp contact.
+    pub target: Option<[f64; 3]>,
+    /// Height of the default eye above the target, metres.
+    pub height_above_target: f64,
+    /// World direction that appears downwards in the image (must not be along the view).
+    pub image_down: [f64; 3],
+    /// The noise model.
+    pub noise: DepthNoise,
+}
+
+impl Default for CameraConfig {
+    fn default() -> Self {
+        Self {
+            intrinsics: CameraIntrinsics::kinect_v2(),
+            eye: None,
+            target: None,
+            height_above_target: 0.8,
+            image_down: [-1.0, 0.0, 0.0],
+            noise: DepthNoise::default(),
+        }
+    }
+}
+
+impl CameraConfig {
+    /// The optical frame (x right, y down, z forward) in the world for a world whose grasp
+    /// contact is at `grasp_in_world`.
+    pub fn camera_in_world(&self, grasp_in_world: &Point3<f64>) -> Result<Pose> {
+        let target = self.target.map_or(*grasp_in_world, Point3::from);
+        let eye = self.eye.map_or(target + Vector3::z() * self.height_above_target, Point3::from);
+        let view = target - eye;
+        let down = Vector3::from(self.image_down);
+        let finite = view.iter().chain(down.iter()).all(|c| c.is_finite());
+        if !finite || view.norm() < 1e-9 || down.cross(&view).norm() < 1e-9 * view.norm() * down.norm() {
+            return Err(Error::InvalidConfig(format!(
+                "camera: eye {eye}, target {target} and image_down {down:?} do not define a view"
+            )));
+        }
+        Ok(Pose::face_towards(&eye, &target, &down))
+    }
+}
+
+/// A rendered frame and, per pixel, what its ray hit (given even where the reading was dropped,
+/// so it serves as a ground-truth mask).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderedFrame {
+    /// The depth frame.
+    pub frame: DepthFrame,
+    /// Row-major labels, one per pixel.
+    pub labels: Vec<SurfaceLabel>,
+}
+
+/// A depth camera placed in the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepthCamera {
+    intrinsics: CameraIntrinsics,
+    camera_in_world: Pose,
+    noise: DepthNoise,
+    seed: u64,
+}
+
+/// What one ray hit before the noise model: depth along the optical axis, |cos| of the
+/// incidence angle, and the label.
+#[derive(Debug, Clone, Copy)]
+struct Hit {
+    depth: f64,
+    cos_incidence: f64,
+    label: SurfaceLabel,
+}
+
+const NO_HIT: Hit = Hit { depth: f64::INFINITY, cos_incidence: 0.0, label: SurfaceLabel::None };
+
+impl DepthCamera {
+    /// The camera of `config` for `world` (its default pose looks at the world's grasp); the
+    /// noise is seeded with the world's seed.
+    pub fn new(config: &CameraConfig, world: &World) -> Result<Self> {
+        let grasp_in_world = world.fingertip_in_world() * Point3::origin();
+        let pose = config.camera_in_world(&grasp_in_world)?;
+        Self::with_pose(config.intrinsics, pose, config.noise.clone(), world.config().seed)
+    }
+
+    /// A camera at an explicit pose.
+    pub fn with_pose(intrinsics: CameraIntrinsics, camera_in_world: Pose, noise: DepthNoise, seed: u64) -> Result<Self> {
+        intrinsics.validate()?;
+        noise.validate()?;
+        Ok(Self { intrinsics, camera_in_world, noise, seed })
+    }
+
+    /// The optical frame in the world.
+    pub fn camera_in_world(&self) -> Pose {
+        self.camera_in_world
+    }
+
+    /// The intrinsics.
+    pub fn intrinsics(&self) -> CameraIntrinsics {
+        self.intrinsics
+    }
+
+    /// Renders frame number `frame_index` (which, with the seed, fixes the noise) of `world`.
+    pub fn render(&self, world: &World, frame_index: u64, timestamp: f64) -> Result<RenderedFrame> {
+        let hits = self.cast_rays(world);
+        let width = self.intrinsics.width as usize;
+        let mut depth = vec![0u16; hits.len()];
+        depth.par_chunks_mut(width).enumerate().for_each(|(row, out)| {
+            let mut rng = row_rng(self.seed, frame_index, row as u32);
+            for (col, value) in out.iter_mut().enumerate() {
+                *value = self.reading(&hits, row, col, &mut rng);
+            }
+        });
+        let labels = hits.iter().map(|h| h.label).collect();
+        let frame = DepthFrame::new(depth, self.intrinsics, self.camera_in_world, timestamp)?;
+        Ok(RenderedFrame { frame, labels })
+    }
+
+    /// The raw depth units of one pixel after the noise model (0 = no reading). The noise draw
+    /// happens for every pixel so that a dropout does not shift the stream of its neighbours.
+    fn reading(&self, hits: &[Hit], row: usize, col: usize, rng: &mut impl Rng) -> u16 {
+        let width = self.intrinsics.width as usize;
+        let height = self.intrinsics.height as usize;
+        let hit = hits[row * width + col];
+        let gaussian: f64 = rng.sample(StandardNormal);
+        let jump = self.noise.discontinuity_jump;
+        let neighbours = [
+            (row > 0).then(|| row * width + col - width),
+            (row + 1 < height).then(|| row * width + col + width),
+            (col > 0).then(|| row * width + col - 1),
+            (col + 1 < width).then(|| row * width + col + 1),
+        ];
+        let at_edge = neighbours.into_iter().flatten().any(|i| !((hits[i].depth - hit.depth).abs() <= jump));
+        if !self.noise.in_range(hit.depth) || !self.noise.readable_at_incidence(hit.cos_incidence) || at_edge {
+            return 0;
+        }
+        let noisy = hit.depth + self.noise.sigma(hit.depth) * gaussian;
+        let units = (noisy / self.intrinsics.depth_scale).round();
+        if units >= 1.0 && units <= f64::from(u16::MAX) { units as u16 } else { 0 }
+    }
+
+    /// The noiseless hit of every pixel's ray, row-major.
+    fn cast_rays(&self, world: &World) -> Vec<Hit> {
+        let world_in_camera = self.camera_in_world.inverse();
+        let object_in_camera = world_in_camera * world.object_in_world();
+        let boxes: Vec<(Cuboid, Pose, SurfaceLabel)> = world
+            .gripper_boxes()
+            .into_iter()
+            .map(|b| (b.shape, world_in_camera * b.box_in_world, b.label))
+            .collect();
+        let table = HalfSpace::new(Vector3::z_axis());
+        let table_in_camera = world_in_camera * Pose::translation(0.0, 0.0, world.table_height());
+        let mesh = world.object().mesh();
+        let max_depth = self.noise.max_range * 1.01;
+        let k = &self.intrinsics;
+        let mut hits = vec![NO_HIT; k.width as usize * k.height as usize];
+        hits.par_chunks_mut(k.width as usize).enumerate().for_each(|(row, out)| {
+            for (col, hit) in out.iter_mut().enumerate() {
+                // Direction with unit z: the time of impact is the depth along the optical axis.
+                let direction = Vector3::new((col as f64 - k.cx) / k.fx, (row as f64 - k.cy) / k.fy, 1.0);
+                let ray = Ray::new(Point3::origin(), direction);
+                let mut best: (f64, Option<(Vector3<f64>, SurfaceLabel)>) = (max_depth, None);
+                let mut consider = |found: Option<RayIntersection>, label| {
+                    if let Some(found) = found.filter(|f| f.time_of_impact < best.0) {
+                        best = (found.time_of_impact, Some((found.normal, label)));
+                    }
+                };
+                consider(mesh.cast_ray_and_get_normal(&object_in_camera, &ray, max_depth, true), SurfaceLabel::Object);
+                for (shape, pose, label) in &boxes {
+                    consider(shape.cast_ray_and_get_normal(pose, &ray, max_depth, true), *label);
+                }
+                consider(table.cast_ray_and_get_normal(&table_in_camera, &ray, max_depth, true), SurfaceLabel::Table);
+                if let (depth, Some((normal, label))) = best {
+                    let cos_incidence = normal.dot(&direction).abs() / direction.norm();
+                    *hit = Hit { depth, cos_incidence, label };
+                }
+            }
+        });
+        hits
+    }
+}
