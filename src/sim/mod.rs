@@ -6,6 +6,7 @@
 mod camera;
 mod config;
 mod contact;
+mod grasp;
 mod gripper;
 mod noise;
 mod objects;
@@ -16,6 +17,7 @@ mod world;
 pub use camera::{CameraConfig, DepthCamera, RenderedFrame};
 pub use config::{GripperGeometry, SimConfig};
 pub use contact::PusherContact;
+pub use grasp::object_in_fingertip;
 pub use gripper::{GripperBox, GripperState, SurfaceLabel};
 pub use noise::DepthNoise;
 pub use objects::{ObjectModel, Part, ProceduralShape};

@@ -17,9 +17,16 @@ const BORDER_BISECTIONS: usize = 40;
 /// (positive: the surface is further along z_F than the fingertip), or `None` when the slice has
 /// no surface there.
 pub fn surface_offset(mesh: &TriMesh, object_in_fingertip: &Pose, half_thickness: f64) -> Option<f64> {
-    let ray = Ray::new(Point3::new(0.0, 0.0, -half_thickness), Vector3::z());
-    mesh.cast_ray(object_in_fingertip, &ray, 2.0 * half_thickness, false).map(|toi| toi - half_thickness)
+    // A ray through a shared edge or vertex may slip between its triangles: retry nudged ones.
+    let nudges = [[0.0, 0.0], [EDGE_NUDGE, 0.0], [-EDGE_NUDGE, 0.0], [0.0, EDGE_NUDGE], [0.0, -EDGE_NUDGE]];
+    nudges.iter().find_map(|[x, y]| {
+        let ray = Ray::new(Point3::new(*x, *y, -half_thickness), Vector3::z());
+        mesh.cast_ray(object_in_fingertip, &ray, 2.0 * half_thickness, false).map(|toi| toi - half_thickness)
+    })
 }
+
+/// Sideways offset of the retried rays, metres.
+const EDGE_NUDGE: f64 = 1e-9;
 
 /// The grasp moved along z_F so that F's origin lies on the surface of the slice, or `None` when
 /// there is no surface under the fingertip.

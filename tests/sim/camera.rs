@@ -1,0 +1,1 @@
+//! The depth camera: analytic depth, occlusion by the fingers, dropouts and noise statistics.

@@ -1,0 +1,5 @@
+//! The simulated lab: push outcomes and the depth camera.
+
+mod camera;
+mod fixtures;
+mod push;
