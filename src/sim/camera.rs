@@ -10,7 +10,8 @@ use crate::perception::{CameraIntrinsics, DepthFrame};
 use crate::{Error, Result};
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::query::{Ray, RayCast, RayIntersection};
-use parry3d_f64::shape::{Cuboid, HalfSpace};
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::shape::{HalfSpace, Shape};
 use rand::Rng;
 use rand_distr::StandardNormal;
 use rayon::prelude::*;
@@ -163,18 +164,22 @@ impl DepthCamera {
         if units >= 1.0 && units <= f64::from(u16::MAX) { units as u16 } else { 0 }
     }
 
-    /// The noiseless hit of every pixel's ray, row-major.
+    /// The noiseless hit of every pixel's ray, row-major. Each body is only cast against by the
+    /// pixels of its projected bounding box.
     fn cast_rays(&self, world: &World) -> Vec<Hit> {
         let world_in_camera = self.camera_in_world.inverse();
-        let object_in_camera = world_in_camera * world.object_in_world();
-        let boxes: Vec<(Cuboid, Pose, SurfaceLabel)> = world
-            .gripper_boxes()
-            .into_iter()
-            .map(|b| (b.shape, world_in_camera * b.box_in_world, b.label))
+        let boxes = world.gripper_boxes();
+        let mut bodies: Vec<(&dyn Shape, Pose, SurfaceLabel)> =
+            vec![(world.object().mesh() as &dyn Shape, world_in_camera * world.object_in_world(), SurfaceLabel::Object)];
+        bodies.extend(boxes.iter().map(|b| (&b.shape as &dyn Shape, world_in_camera * b.box_in_world, b.label)));
+        let visible: Vec<_> = bodies
+            .iter()
+            .filter_map(|(shape, pose, label)| {
+                self.pixel_bounds(&shape.compute_aabb(pose)).map(|bounds| (*shape, *pose, *label, bounds))
+            })
             .collect();
         let table = HalfSpace::new(Vector3::z_axis());
         let table_in_camera = world_in_camera * Pose::translation(0.0, 0.0, world.table_height());
-        let mesh = world.object().mesh();
         let max_depth = self.noise.max_range * 1.01;
         let k = &self.intrinsics;
         let mut hits = vec![NO_HIT; k.width as usize * k.height as usize];
@@ -189,9 +194,10 @@ impl DepthCamera {
                         best = (found.time_of_impact, Some((found.normal, label)));
                     }
                 };
-                consider(mesh.cast_ray_and_get_normal(&object_in_camera, &ray, max_depth, true), SurfaceLabel::Object);
-                for (shape, pose, label) in &boxes {
-                    consider(shape.cast_ray_and_get_normal(pose, &ray, max_depth, true), *label);
+                for (shape, pose, label, bounds) in &visible {
+                    if bounds.contains(col, row) {
+                        consider(shape.cast_ray_and_get_normal(pose, &ray, max_depth, true), *label);
+                    }
                 }
                 consider(table.cast_ray_and_get_normal(&table_in_camera, &ray, max_depth, true), SurfaceLabel::Table);
                 if let (depth, Some((normal, label))) = best {
@@ -201,5 +207,48 @@ impl DepthCamera {
             }
         });
         hits
+    }
+
+    /// The pixels that can see a body with this camera-frame bounding box (all of them when it
+    /// reaches behind the image plane), `None` when none can.
+    fn pixel_bounds(&self, aabb: &Aabb) -> Option<PixelBounds> {
+        let k = &self.intrinsics;
+        let (last_col, last_row) = (f64::from(k.width - 1), f64::from(k.height - 1));
+        if aabb.maxs.z <= 0.0 {
+            return None;
+        }
+        if aabb.mins.z <= 1e-9 {
+            return Some(PixelBounds { cols: (0, k.width as usize - 1), rows: (0, k.height as usize - 1) });
+        }
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for corner in aabb.vertices() {
+            let pixel = [k.fx * corner.x / corner.z + k.cx, k.fy * corner.y / corner.z + k.cy];
+            for axis in 0..2 {
+                lo[axis] = lo[axis].min(pixel[axis]);
+                hi[axis] = hi[axis].max(pixel[axis]);
+            }
+        }
+        let (lo, hi) = ([(lo[0] - 1.0).floor(), (lo[1] - 1.0).floor()], [(hi[0] + 1.0).ceil(), (hi[1] + 1.0).ceil()]);
+        if hi[0] < 0.0 || hi[1] < 0.0 || lo[0] > last_col || lo[1] > last_row {
+            return None;
+        }
+        let clamp = |v: f64, last: f64| v.clamp(0.0, last) as usize;
+        Some(PixelBounds {
+            cols: (clamp(lo[0], last_col), clamp(hi[0], last_col)),
+            rows: (clamp(lo[1], last_row), clamp(hi[1], last_row)),
+        })
+    }
+}
+
+/// An inclusive rectangle of pixels.
+#[derive(Debug, Clone, Copy)]
+struct PixelBounds {
+    cols: (usize, usize),
+    rows: (usize, usize),
+}
+
+impl PixelBounds {
+    fn contains(&self, col: usize, row: usize) -> bool {
+        (self.cols.0..=self.cols.1).contains(&col) && (self.rows.0..=self.rows.1).contains(&row)
     }
 }

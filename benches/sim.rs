@@ -1,0 +1,44 @@
+//! Rendering one 512×424 Kinect v2 frame of a hammer held from above (issue 3: well under a
+//! second in release), for the paper's procedural hammer and the YCB hammer mesh (16k triangles).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use inhand::cloud::load_mesh;
+use inhand::geometry::Pose;
+use inhand::nalgebra::{Point3, Vector3};
+use inhand::parry3d::query::{Ray, RayCast};
+use inhand::sim::{object_in_fingertip, CameraConfig, DepthCamera, ObjectModel, ProceduralShape, SimConfig, World};
+use std::path::Path;
+
+/// The object held at the top of its surface above its bounding-box centre shifted by
+/// `along_x`, closing axis −z, finger along +y, 0.3 m above the world origin.
+fn held_from_above(object: ObjectModel, along_x: f64) -> World {
+    let aabb = object.mesh().local_aabb();
+    let above = Point3::new(aabb.center().x + along_x, aabb.center().y, aabb.maxs.z + 0.01);
+    let ray = Ray::new(above, -Vector3::z());
+    let toi = object.mesh().cast_local_ray(&ray, 1.0, false).expect("the object is under the ray");
+    let grasp = object_in_fingertip(&ray.point_at(toi), &-Vector3::z(), &Vector3::y()).expect("valid grasp");
+    let fingertip_in_world = Pose::translation(0.4, 0.0, 0.3) * grasp.inverse();
+    let pusher_in_world = Pose::translation(0.4, -0.2, 0.3);
+    World::new(object, grasp, fingertip_in_world, pusher_in_world, SimConfig::default()).expect("valid world")
+}
+
+fn render_frame(c: &mut Criterion) {
+    let ycb_path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/ycb/048_hammer.stl"));
+    let mut worlds = vec![("procedural_hammer", held_from_above(ObjectModel::procedural(ProceduralShape::Hammer), -0.08))];
+    if let Ok(mesh) = load_mesh(ycb_path, 1.0) {
+        worlds.push(("ycb_hammer", held_from_above(ObjectModel::from_mesh(mesh), 0.0)));
+    }
+    for (name, world) in &worlds {
+        let camera = DepthCamera::new(&CameraConfig::default(), world).expect("valid camera");
+        let mut frame_index = 0;
+        c.bench_function(&format!("render_512x424_{name}"), |b| {
+            b.iter(|| {
+                frame_index += 1;
+                camera.render(world, frame_index, 0.0).expect("renders")
+            })
+        });
+    }
+}
+
+criterion_group!(benches, render_frame);
+criterion_main!(benches);
