@@ -161,10 +161,16 @@ impl ObjectModel {
             let cloud = sample_surface(&part_mesh, &sub)?;
             let normals_in = cloud.normals().unwrap_or_default();
             for (k, p) in cloud.points().iter().enumerate() {
-                let hidden = self.parts.iter().enumerate().any(|(j, other)| j != i && other.contains_strictly(p, 1e-6));
+                let normal = normals_in.get(k).copied().unwrap_or(Vector3::z());
+                // Hidden: inside another primitive, or on a face it covers (a handle's end cap
+                // flush with the head's face), where stepping out along the normal enters it.
+                let stepped_out = p + normal * 1e-6;
+                let hidden = self.parts.iter().enumerate().any(|(j, other)| {
+                    j != i && (other.contains_strictly(p, 1e-6) || other.contains_strictly(&stepped_out, 0.0))
+                });
                 if !hidden {
                     points.push(*p);
-                    normals.push(normals_in.get(k).copied().unwrap_or(Vector3::z()));
+                    normals.push(normal);
                 }
             }
         }
