@@ -155,7 +155,8 @@ impl DepthCamera {
             (col > 0).then(|| row * width + col - 1),
             (col + 1 < width).then(|| row * width + col + 1),
         ];
-        let at_edge = neighbours.into_iter().flatten().any(|i| !((hits[i].depth - hit.depth).abs() <= jump));
+        let continuous = |i: usize| (hits[i].depth - hit.depth).abs() <= jump;
+        let at_edge = neighbours.into_iter().flatten().any(|i| !continuous(i));
         if !self.noise.in_range(hit.depth) || !self.noise.readable_at_incidence(hit.cos_incidence) || at_edge {
             return 0;
         }

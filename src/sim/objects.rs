@@ -147,7 +147,7 @@ impl ObjectModel {
         if self.parts.is_empty() {
             return sample_surface(&self.mesh, sampling);
         }
-        let total: f64 = self.parts.iter().map(|p| part_area(p)).sum();
+        let total: f64 = self.parts.iter().map(part_area).sum();
         let mut points = Vec::new();
         let mut normals = Vec::new();
         let mut rng = ChaCha8Rng::seed_from_u64(sampling.seed);

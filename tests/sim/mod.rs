@@ -3,3 +3,4 @@
 mod camera;
 mod fixtures;
 mod push;
+mod world;
