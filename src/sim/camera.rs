@@ -253,3 +253,23 @@ impl PixelBounds {
         (self.cols.0..=self.cols.1).contains(&col) && (self.rows.0..=self.rows.1).contains(&row)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn camera_table_defaults_to_a_kinect_looking_down_from_0_8_m() {
+        let config: CameraConfig = toml::from_str("[noise]\nsigma_at_1m = 0.002").unwrap();
+        assert_eq!(config.intrinsics, CameraIntrinsics::kinect_v2());
+        assert_eq!(config.noise.sigma_at_1m, 0.002);
+        assert_eq!(config.noise.grazing_limit_deg, DepthNoise::default().grazing_limit_deg);
+        assert!(toml::from_str::<CameraConfig>("heigth_above_target = 1.0").is_err());
+        let grasp = Point3::new(0.4, 0.1, 0.3);
+        let camera_in_world = config.camera_in_world(&grasp).unwrap();
+        assert!((camera_in_world.translation.vector - Vector3::new(0.4, 0.1, 1.1)).norm() < 1e-12);
+        // Optical z looks down, image y (down) is world −x.
+        assert!((camera_in_world.rotation * Vector3::z() + Vector3::z()).norm() < 1e-12);
+        assert!((camera_in_world.rotation * Vector3::y() + Vector3::x()).norm() < 1e-12);
+    }
+}

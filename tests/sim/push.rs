@@ -160,3 +160,18 @@ fn rotational_slip_and_coupled_translation_match_the_configured_magnitudes() {
     let expected = (config.coupling_m_per_rad * 0.3).powi(2);
     assert!((mean_square / expected - 1.0).abs() < 0.2, "RMS shift {} m", mean_square.sqrt());
 }
+
+#[test]
+fn contact_follows_the_surface_down_a_step_within_the_slice() {
+    // The spatula (centred on its bounding box): handle top at z = 4 mm for x < 0.06, blade top
+    // at z = −1 mm beyond. Held on the handle at x = 0.04, finger along −x.
+    let object = inhand::sim::ObjectModel::procedural(inhand::sim::ProceduralShape::Spatula);
+    let grasp = inhand::sim::object_in_fingertip(&Point3::new(0.04, 0.0, 0.004), &-Vector3::z(), &-Vector3::x()).unwrap();
+    let fingertip_in_world = object_in_world() * grasp.inverse();
+    let pusher = pusher_at(Point3::new(0.14, 0.0, -0.0025), Vector3::x());
+    let mut world = World::new(object, grasp, fingertip_in_world, pusher, SimConfig::exact()).unwrap();
+    assert!((world.contact_in_object().z - 0.004).abs() < 1e-9);
+    translate_in_steps(&mut world, Vector3::new(-0.04, 0.0, 0.0), 40);
+    let contact = world.contact_in_object();
+    assert!((contact - Point3::new(0.08, 0.0, -0.001)).norm() < 1e-6, "contact at {contact}");
+}
