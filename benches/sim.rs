@@ -1,10 +1,11 @@
 //! Rendering one 512×424 Kinect v2 frame of a hammer held from above (issue 3: well under a
-//! second in release), for the paper's procedural hammer and the YCB hammer mesh (16k triangles).
+//! second in release), for the paper's procedural hammer and the YCB hammer mesh (16k triangles),
+//! and one step of the push model.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use inhand::cloud::load_mesh;
 use inhand::geometry::Pose;
-use inhand::nalgebra::{Point3, Vector3};
+use inhand::nalgebra::{Point3, Translation3, Vector3};
 use inhand::parry3d::query::{Ray, RayCast};
 use inhand::sim::{object_in_fingertip, CameraConfig, DepthCamera, ObjectModel, ProceduralShape, SimConfig, World};
 use std::path::Path;
@@ -40,5 +41,28 @@ fn render_frame(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, render_frame);
+/// One 1 mm pusher step pressing on the YCB hammer (contact query, push model, surface rays).
+fn push_step(c: &mut Criterion) {
+    let ycb_path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/ycb/048_hammer.stl"));
+    let Ok(mesh) = load_mesh(ycb_path, 1.0) else { return };
+    let mut world = held_from_above(ObjectModel::from_mesh(mesh), 0.0);
+    // Put the pusher's tip against the object's −y side, 1 cm under the grasp, fingers along +y.
+    let below_grasp = world.fingertip_in_world() * Point3::origin() - Vector3::z() * 0.01;
+    let ray = Ray::new(below_grasp - Vector3::y() * 0.2, Vector3::y());
+    let toi = world.object().mesh().cast_ray(&world.object_in_world(), &ray, 0.4, false).expect("side");
+    let side = ray.point_at(toi);
+    let start = Pose::translation(side.x, side.y, side.z) * Pose::rotation(-Vector3::z() * std::f64::consts::FRAC_PI_2);
+    world.move_pusher(start);
+    let into_object = Translation3::new(0.0, 0.001, 0.0);
+    assert!(world.clone().move_pusher(into_object * start).pressing, "the benchmark step presses");
+    c.bench_function("push_step_1mm_ycb_hammer", |b| {
+        b.iter_batched(
+            || world.clone(),
+            |mut w| w.move_pusher(into_object * w.pusher_in_world()),
+            BatchSize::SmallInput,
+        )
+    });
+}
+
+criterion_group!(benches, render_frame, push_step);
 criterion_main!(benches);
