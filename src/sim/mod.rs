@@ -69,6 +69,7 @@
 //! For the guarded approach, [`World::pusher_contact`] and [`World::pusher_distance`] query the
 //! tip box against the object, and each [`PusherStepReport`] carries the contact (point on the
 //! object, outward normal, distance, world frame) where the pusher first touched during the step.
+//! A pressing step on the 16k-triangle YCB hammer costs about 0.65 ms in release (`benches/sim.rs`).
 //!
 //! # The camera ([`DepthCamera`])
 //!
