@@ -2,4 +2,5 @@
 
 mod cli;
 mod planner;
+mod sim;
 mod support;

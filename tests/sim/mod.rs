@@ -1,0 +1,6 @@
+//! The simulated lab: push outcomes and the depth camera.
+
+mod camera;
+mod fixtures;
+mod push;
+mod world;
