@@ -14,6 +14,7 @@ pub use parry3d_f64 as parry3d;
 
 pub mod cli;
 pub mod cloud;
+pub mod control;
 pub mod error;
 pub mod geometry;
 pub mod perception;

@@ -1,0 +1,397 @@
+//! The push primitive: the robot's motion sequence of section IV-B for one push.
+//!
+//! 1. **Approach pose**: the pusher frame P moves (relative to F) to `approach_distance` before
+//!    the push point, back along the push direction u, in the push orientation.
+//! 2. **Guarded approach**: P moves slowly along u and stops at the first contact, which may come
+//!    earlier than the estimate from a partial cloud (or later, up to `contact_overshoot`).
+//! 3. **Push**: a translation (eq. 3, grasping gripper loose, then firm again) or a rotation
+//!    about z_F (eq. 4), from wherever the contact happened.
+//! 4. **Move back**: P retreats `retreat_distance` against its push direction.
+//!
+//! **Pusher orientation**: the pusher's fingers are closed and point along z_F (for the default
+//! grasp configuration: down); it pushes with the outer face of one finger, so P's axes in F are
+//! x_P = −z_F (finger direction, towards its gripper base), z_P = u (the face normal, the push
+//! direction), y_P = z_P × x_P. All motions are relative (ECTS with the configured coordination
+//! a), so the grasping arm moves too when a < 1. No collision avoidance beyond this sequence.
+
+use super::DualArm;
+use super::arm::{Contact, GripperCommand};
+use super::config::RobotConfig;
+use super::ects::{ActiveLimit, Ects};
+use super::path::RelativePath;
+use super::reach::{Reachability, check_reachable};
+use super::tracking::{TrackEnd, Tracking, track};
+use crate::geometry::Pose;
+use crate::{Error, Result};
+use nalgebra::{Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector2, Vector3};
+use serde::Deserialize;
+
+/// What the pusher does after touching: slide the object or turn it (section III-A).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PushMotion {
+    /// Move the pusher (and the object) by `distance` m along u, relative to the grasping
+    /// fingertip (eq. 3); the object slides in the loosened grasp.
+    Translation {
+        /// Metres, ≥ 0.
+        distance: f64,
+    },
+    /// Turn the pusher (and the object) by `angle` rad about z_F through F's origin (the
+    /// contact axis, eq. 4), right-handed about z_F. This is the object's rotation, i.e. −r of a
+    /// finger rotation r (DESIGN signs).
+    Rotation {
+        /// Radians.
+        angle: f64,
+    },
+}
+
+/// One push, expressed in the grasping fingertip frame F (metres, radians).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PushCommand {
+    /// The expected contact point on the object's border, F frame (z = height above the sliding
+    /// plane, usually about 0).
+    pub point_in_fingertip: Point3<f64>,
+    /// u: the pusher's motion direction relative to the grasping gripper at the contact, a unit
+    /// vector in F's xy plane (for a translation: the object's motion −t).
+    pub direction_in_fingertip: Vector2<f64>,
+    /// The motion after contact.
+    pub motion: PushMotion,
+}
+
+impl PushCommand {
+    /// A checked push: finite point, direction in F's xy plane (|u_z| ≤ 1e-6 |u|, normalised
+    /// here), finite motion, non-negative translation distance.
+    pub fn new(point_in_fingertip: Point3<f64>, direction_in_fingertip: Vector3<f64>, motion: PushMotion) -> Result<Self> {
+        let planar = direction_in_fingertip.xy();
+        let norm = direction_in_fingertip.norm();
+        let value = match motion {
+            PushMotion::Translation { distance } => distance,
+            PushMotion::Rotation { angle } => angle,
+        };
+        let valid = point_in_fingertip.coords.iter().all(|c| c.is_finite())
+            && norm.is_finite()
+            && norm > 1e-12
+            && direction_in_fingertip.z.abs() <= 1e-6 * norm
+            && value.is_finite()
+            && !matches!(motion, PushMotion::Translation { distance } if distance < 0.0);
+        if !valid {
+            return Err(Error::InvalidConfig(format!(
+                "push: need a finite point, a non-zero direction in the fingertip frame's xy plane and a finite motion (distance ≥ 0); got point {point_in_fingertip:?}, direction {direction_in_fingertip:?}, {motion:?}"
+            )));
+        }
+        Ok(Self { point_in_fingertip, direction_in_fingertip: planar / planar.norm(), motion })
+    }
+
+    /// A translational push of `distance` m.
+    pub fn translation(point_in_fingertip: Point3<f64>, direction_in_fingertip: Vector3<f64>, distance: f64) -> Result<Self> {
+        Self::new(point_in_fingertip, direction_in_fingertip, PushMotion::Translation { distance })
+    }
+
+    /// A rotational push of `angle` rad about z_F.
+    pub fn rotation(point_in_fingertip: Point3<f64>, direction_in_fingertip: Vector3<f64>, angle: f64) -> Result<Self> {
+        Self::new(point_in_fingertip, direction_in_fingertip, PushMotion::Rotation { angle })
+    }
+
+    /// The pose of P in F at the contact: origin at the push point, push orientation (module
+    /// doc).
+    pub fn contact_pose(&self) -> Pose {
+        pusher_pose(self.point_in_fingertip, &self.direction_in_fingertip)
+    }
+
+    /// The approach pose of IV-B step 1: the contact pose moved `approach_distance` back along u.
+    pub fn approach_pose(&self, approach_distance: f64) -> Pose {
+        let back = Vector3::new(self.direction_in_fingertip.x, self.direction_in_fingertip.y, 0.0) * approach_distance;
+        pusher_pose(self.point_in_fingertip - back, &self.direction_in_fingertip)
+    }
+}
+
+/// P in F at `origin` with x_P = −z_F, z_P = u, y_P = z_P × x_P.
+fn pusher_pose(origin: Point3<f64>, direction: &Vector2<f64>) -> Pose {
+    let z = Vector3::new(direction.x, direction.y, 0.0);
+    let x = -Vector3::z();
+    let axes = Matrix3::from_columns(&[x, z.cross(&x), z]);
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(axes));
+    Pose::from_parts(Translation3::from(origin.coords), rotation)
+}
+
+/// Parameters of the push primitive (section IV-B). Metres, seconds, radians.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PushConfig {
+    /// Distance of the approach pose before the push point along u (default 0.03 m).
+    pub approach_distance: f64,
+    /// Peak speed of the free moves of steps 1 and 4 (default 0.10 m/s).
+    pub transfer_speed: f64,
+    /// Peak angular speed of the free moves (default 1.0 rad/s).
+    pub transfer_angular_speed: f64,
+    /// Speed of the guarded approach (default 0.01 m/s).
+    pub approach_speed: f64,
+    /// How far past the expected contact the guarded approach goes before giving up
+    /// (default 0.02 m).
+    pub contact_overshoot: f64,
+    /// A contact within this distance of the estimate counts as "at the estimate" (default 0.002 m).
+    pub contact_tolerance: f64,
+    /// v_t of eq. 3 (default 0.01 m/s).
+    pub push_speed: f64,
+    /// ϕ̇_r of eq. 4 (default 0.2 rad/s).
+    pub rotation_rate: f64,
+    /// Retreat distance of step 4 (default 0.05 m).
+    pub retreat_distance: f64,
+    /// Proportional gain on the relative pose error (default 5 1/s).
+    pub feedback_gain: f64,
+    /// Position tolerance of "reached" (default 0.001 m).
+    pub position_tolerance: f64,
+    /// Angle tolerance of "reached" (default 0.01 rad).
+    pub angle_tolerance: f64,
+    /// Time allowed after a step's nominal duration before it times out (default 2 s).
+    pub timeout_margin: f64,
+}
+
+impl Default for PushConfig {
+    fn default() -> Self {
+        Self {
+            approach_distance: 0.03,
+            transfer_speed: 0.10,
+            transfer_angular_speed: 1.0,
+            approach_speed: 0.01,
+            contact_overshoot: 0.02,
+            contact_tolerance: 0.002,
+            push_speed: 0.01,
+            rotation_rate: 0.2,
+            retreat_distance: 0.05,
+            feedback_gain: 5.0,
+            position_tolerance: 0.001,
+            angle_tolerance: 0.01,
+            timeout_margin: 2.0,
+        }
+    }
+}
+
+impl PushConfig {
+    /// Checks that every value is finite and positive (distances may be zero).
+    pub fn validate(&self) -> Result<()> {
+        let positive = [
+            self.transfer_speed,
+            self.transfer_angular_speed,
+            self.approach_speed,
+            self.push_speed,
+            self.rotation_rate,
+            self.feedback_gain,
+            self.position_tolerance,
+            self.angle_tolerance,
+        ];
+        let non_negative = [self.approach_distance, self.contact_overshoot, self.contact_tolerance, self.retreat_distance, self.timeout_margin];
+        if positive.iter().all(|v| v.is_finite() && *v > 0.0) && non_negative.iter().all(|v| v.is_finite() && *v >= 0.0) {
+            Ok(())
+        } else {
+            Err(Error::InvalidConfig(format!("robot.push: speeds, gains and tolerances must be positive, distances non-negative; got {self:?}")))
+        }
+    }
+}
+
+/// The four steps of IV-B.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PushStep {
+    /// 1) Move to the approach pose.
+    Approach,
+    /// 2) Approach the contact point slowly, stop at contact.
+    GuardedApproach,
+    /// 3) Push (translation or rotation).
+    Push,
+    /// 4) Move back.
+    Retreat,
+}
+
+/// What happened in one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepOutcome {
+    /// The step's target was reached (for the guarded approach: contact at the estimate,
+    /// within `contact_tolerance`).
+    Reached,
+    /// The guarded approach touched `distance` m before the expected contact point.
+    ContactEarly {
+        /// Metres before the estimate.
+        distance: f64,
+    },
+    /// The guarded approach touched `distance` m after the expected contact point.
+    ContactLate {
+        /// Metres past the estimate.
+        distance: f64,
+    },
+    /// The guarded approach went `contact_overshoot` past the estimate without touching.
+    NoContact,
+    /// A joint limit stopped the arms.
+    JointLimit {
+        /// The joint.
+        limit: ActiveLimit,
+    },
+    /// The target was not reached in time; the remaining errors.
+    Timeout {
+        /// Metres.
+        position_error: f64,
+        /// Radians.
+        angle_error: f64,
+    },
+}
+
+impl StepOutcome {
+    /// Whether the sequence may go on after this outcome (reached, or a contact).
+    pub fn succeeded(&self) -> bool {
+        matches!(self, StepOutcome::Reached | StepOutcome::ContactEarly { .. } | StepOutcome::ContactLate { .. })
+    }
+}
+
+/// The report of one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Which step.
+    pub step: PushStep,
+    /// What happened.
+    pub outcome: StepOutcome,
+    /// Time the step took, s (control steps × period).
+    pub duration: f64,
+    /// The contact that ended a guarded approach.
+    pub contact: Option<Contact>,
+}
+
+/// The report of a push.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PushReport {
+    /// The model check found the push unreachable at `step`; nothing was commanded.
+    Unreachable {
+        /// The step that failed on the model.
+        step: PushStep,
+        /// How it failed.
+        outcome: StepOutcome,
+    },
+    /// The push was executed; the steps in order. After a failure in step 2 or 3 the sequence
+    /// is cut short, but the pusher still moves back (step 4).
+    Executed {
+        /// One report per executed step.
+        steps: Vec<StepReport>,
+    },
+}
+
+impl PushReport {
+    /// Whether all four steps were executed and succeeded.
+    pub fn completed(&self) -> bool {
+        match self {
+            PushReport::Unreachable { .. } => false,
+            PushReport::Executed { steps } => steps.len() == 4 && steps.iter().all(|s| s.outcome.succeeded()),
+        }
+    }
+}
+
+/// Whether the guarded approach stops at contacts (execution) or runs to the estimate (model
+/// check).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Mode {
+    Execute,
+    ModelCheck,
+}
+
+/// Executes `push` on `robot` (section IV-B): checks reachability on the model first (an
+/// unreachable push is reported and never attempted), closes the pusher's fingers, then runs the
+/// four steps. Errors only for invalid configuration or a backend error.
+pub fn execute_push(robot: &mut dyn DualArm, config: &RobotConfig, push: &PushCommand) -> Result<PushReport> {
+    config.validate()?;
+    let ects = Ects::yumi(config.grasping_arm, robot.finger_position(config.grasping_arm), config.ects)?;
+    if let Reachability::Unreachable { step, outcome } = check_reachable(&ects, &robot.joint_positions(), config, push)? {
+        return Ok(PushReport::Unreachable { step, outcome });
+    }
+    robot.command_gripper(ects.pusher_arm(), GripperCommand::Close)?;
+    let steps = run_sequence(robot, &ects, config, push, Mode::Execute)?;
+    Ok(PushReport::Executed { steps })
+}
+
+/// The four steps on any backend (the robot, or the model for the reachability check).
+pub(crate) fn run_sequence(robot: &mut dyn DualArm, ects: &Ects, config: &RobotConfig, push: &PushCommand, mode: Mode) -> Result<Vec<StepReport>> {
+    let c = &config.push;
+    let mut tracking = Tracking {
+        dt: config.control_period,
+        gain: c.feedback_gain,
+        position_tolerance: c.position_tolerance,
+        angle_tolerance: c.angle_tolerance,
+        timeout_margin: c.timeout_margin,
+        stop_on_contact: false,
+    };
+    let mut steps = Vec::with_capacity(4);
+    let current = |robot: &dyn DualArm| ects.pusher_in_fingertip(&robot.joint_positions());
+
+    // 1) Approach pose.
+    let approach_pose = push.approach_pose(c.approach_distance);
+    let to_approach = RelativePath::transfer(current(robot), approach_pose, c.transfer_speed, c.transfer_angular_speed);
+    let (end, duration) = track(robot, ects, &to_approach, &tracking)?;
+    steps.push(report(PushStep::Approach, end, duration));
+    if !steps[0].outcome.succeeded() {
+        return Ok(steps);
+    }
+
+    // 2) Guarded approach along u.
+    let u = push.direction_in_fingertip;
+    let start = current(robot);
+    let (distance, stop_on_contact) = match mode {
+        Mode::Execute => (c.approach_distance + c.contact_overshoot, true),
+        Mode::ModelCheck => (c.approach_distance, false),
+    };
+    let guarded = RelativePath::Line { start, direction: u, speed: c.approach_speed, distance };
+    let (end, duration) = track(robot, ects, &guarded, &Tracking { stop_on_contact, ..tracking })?;
+    let guarded_report = match (end, mode) {
+        (TrackEnd::Contact(contact), _) => {
+            let travelled = (current(robot).translation.vector - start.translation.vector).xy().dot(&u);
+            let early_by = c.approach_distance - travelled;
+            let outcome = if early_by > c.contact_tolerance {
+                StepOutcome::ContactEarly { distance: early_by }
+            } else if early_by < -c.contact_tolerance {
+                StepOutcome::ContactLate { distance: -early_by }
+            } else {
+                StepOutcome::Reached
+            };
+            StepReport { step: PushStep::GuardedApproach, outcome, duration, contact: Some(contact) }
+        }
+        (TrackEnd::Reached, Mode::Execute) => {
+            StepReport { step: PushStep::GuardedApproach, outcome: StepOutcome::NoContact, duration, contact: None }
+        }
+        (end, _) => report(PushStep::GuardedApproach, end, duration),
+    };
+    steps.push(guarded_report);
+
+    // 3) Push, from wherever the contact happened.
+    if guarded_report.outcome.succeeded() {
+        tracking.stop_on_contact = false;
+        let start = current(robot);
+        let grasping = ects.grasping_arm();
+        let end = match push.motion {
+            PushMotion::Translation { distance } => {
+                robot.command_gripper(grasping, GripperCommand::Loose)?;
+                let path = RelativePath::Line { start, direction: u, speed: c.push_speed, distance };
+                let result = track(robot, ects, &path, &tracking);
+                robot.command_gripper(grasping, GripperCommand::Close)?;
+                result?
+            }
+            PushMotion::Rotation { angle } => {
+                track(robot, ects, &RelativePath::Orbit { start, angle, rate: c.rotation_rate }, &tracking)?
+            }
+        };
+        steps.push(report(PushStep::Push, end.0, end.1));
+    }
+
+    // 4) Move back against the pusher's current push direction (z_P projected on F's xy plane).
+    let here = current(robot);
+    let push_axis = (here.rotation * Vector3::z()).xy();
+    let back = push_axis.try_normalize(1e-9).unwrap_or(u) * c.retreat_distance;
+    let retreat_pose = Pose::from_parts(Translation3::from(here.translation.vector - Vector3::new(back.x, back.y, 0.0)), here.rotation);
+    let retreat = RelativePath::transfer(here, retreat_pose, c.transfer_speed, c.transfer_angular_speed);
+    let (end, duration) = track(robot, ects, &retreat, &tracking)?;
+    steps.push(report(PushStep::Retreat, end, duration));
+    Ok(steps)
+}
+
+fn report(step: PushStep, end: TrackEnd, duration: f64) -> StepReport {
+    let (outcome, contact) = match end {
+        TrackEnd::Reached => (StepOutcome::Reached, None),
+        TrackEnd::Contact(contact) => (StepOutcome::Reached, Some(contact)),
+        TrackEnd::JointLimit(limit) => (StepOutcome::JointLimit { limit }, None),
+        TrackEnd::Timeout { position_error, angle_error } => (StepOutcome::Timeout { position_error, angle_error }, None),
+    };
+    StepReport { step, outcome, duration, contact }
+}
