@@ -64,7 +64,10 @@ impl RobotConfig {
         self.ects.validate()?;
         self.push.validate()?;
         if !(self.control_period > 0.0 && self.control_period.is_finite()) {
-            return Err(Error::InvalidConfig(format!("robot.control_period must be positive, got {}", self.control_period)));
+            return Err(Error::InvalidConfig(format!(
+                "robot.control_period must be positive, got {}",
+                self.control_period
+            )));
         }
         let q = self.initial_joint_positions();
         if !DualArmModel::yumi().within_limits(&q) {

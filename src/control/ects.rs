@@ -16,7 +16,7 @@
 //! scaled down by one factor so that no joint exceeds its velocity limit or, over the step dt,
 //! its position limit; the factor and the limiting joint are reported.
 
-use super::arm::{Arm, ArmJoints, JointVector, JOINTS_PER_ARM};
+use super::arm::{Arm, ArmJoints, JOINTS_PER_ARM, JointVector};
 use super::kinematics::{ArmChain, ArmJacobian};
 use super::twist::Twist;
 use super::yumi::DualArmModel;
@@ -221,7 +221,13 @@ impl Ects {
 
     /// One control step: q̇ for the state `q` that realises `absolute_world` and
     /// `relative_in_fingertip` through eq. 5, within every joint limit over `dt` seconds.
-    pub fn step(&self, q: &JointVector, absolute_world: &Twist, relative_in_fingertip: &Twist, dt: f64) -> Result<EctsCommand> {
+    pub fn step(
+        &self,
+        q: &JointVector,
+        absolute_world: &Twist,
+        relative_in_fingertip: &Twist,
+        dt: f64,
+    ) -> Result<EctsCommand> {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(Error::InvalidConfig(format!("ECTS step: dt must be positive and finite, got {dt}")));
         }
@@ -287,10 +293,20 @@ struct ArmSolution {
 
 /// Damped least squares (damping only below the singular value threshold) plus null-space
 /// motion away from joint limits.
-fn solve_arm(jacobian: &ArmJacobian, twist: &Vector6<f64>, q: &ArmJoints, chain: &ArmChain, config: &EctsConfig) -> ArmSolution {
+fn solve_arm(
+    jacobian: &ArmJacobian,
+    twist: &Vector6<f64>,
+    q: &ArmJoints,
+    chain: &ArmChain,
+    config: &EctsConfig,
+) -> ArmSolution {
     let svd = jacobian.svd(true, true);
     let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return ArmSolution { joint_velocities: ArmJoints::zeros(), min_singular_value: 0.0, damping: config.max_damping };
+        return ArmSolution {
+            joint_velocities: ArmJoints::zeros(),
+            min_singular_value: 0.0,
+            damping: config.max_damping,
+        };
     };
     let sigma = svd.singular_values;
     let min_singular_value = sigma.min();

@@ -31,13 +31,7 @@ pub struct RevoluteJoint {
 
 impl RevoluteJoint {
     /// A joint from URDF numbers: origin `xyz` (m), `rpy` (rad), axis, limits (rad, rad/s).
-    pub fn from_urdf(
-        name: &'static str,
-        xyz: [f64; 3],
-        rpy: [f64; 3],
-        axis: [f64; 3],
-        limits: [f64; 3],
-    ) -> Self {
+    pub fn from_urdf(name: &'static str, xyz: [f64; 3], rpy: [f64; 3], axis: [f64; 3], limits: [f64; 3]) -> Self {
         Self {
             name,
             origin: urdf_origin(xyz, rpy),
@@ -111,9 +105,14 @@ impl ArmChain {
             let axis_world = poses.links[i].rotation * joint.axis.into_inner();
             let joint_origin = poses.links[i].translation.vector;
             let linear = axis_world.cross(&(tool_origin.coords - joint_origin));
-            jacobian
-                .fixed_view_mut::<6, 1>(0, i)
-                .copy_from(&Vector6::new(linear.x, linear.y, linear.z, axis_world.x, axis_world.y, axis_world.z));
+            jacobian.fixed_view_mut::<6, 1>(0, i).copy_from(&Vector6::new(
+                linear.x,
+                linear.y,
+                linear.z,
+                axis_world.x,
+                axis_world.y,
+                axis_world.z,
+            ));
         }
         jacobian
     }

@@ -51,9 +51,7 @@ pub use config::RobotConfig;
 pub use ects::{ActiveLimit, Ects, EctsCommand, EctsConfig, LimitKind};
 pub use kinematics::{ArmChain, ArmJacobian, ChainPoses, RevoluteJoint, urdf_origin};
 pub use motion::{rotation_twist, translation_twist};
-pub use primitive::{
-    PushCommand, PushConfig, PushMotion, PushReport, PushStep, StepOutcome, StepReport, execute_push,
-};
+pub use primitive::{PushCommand, PushConfig, PushMotion, PushReport, PushStep, StepOutcome, StepReport, execute_push};
 pub use reach::{Reachability, check_reachable};
 pub use twist::Twist;
 pub use yumi::DualArmModel;

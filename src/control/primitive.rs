@@ -60,7 +60,11 @@ pub struct PushCommand {
 impl PushCommand {
     /// A checked push: finite point, direction in F's xy plane (|u_z| ≤ 1e-6 |u|, normalised
     /// here), finite motion, non-negative translation distance.
-    pub fn new(point_in_fingertip: Point3<f64>, direction_in_fingertip: Vector3<f64>, motion: PushMotion) -> Result<Self> {
+    pub fn new(
+        point_in_fingertip: Point3<f64>,
+        direction_in_fingertip: Vector3<f64>,
+        motion: PushMotion,
+    ) -> Result<Self> {
         let planar = direction_in_fingertip.xy();
         let norm = direction_in_fingertip.norm();
         let value = match motion {
@@ -82,7 +86,11 @@ impl PushCommand {
     }
 
     /// A translational push of `distance` m.
-    pub fn translation(point_in_fingertip: Point3<f64>, direction_in_fingertip: Vector3<f64>, distance: f64) -> Result<Self> {
+    pub fn translation(
+        point_in_fingertip: Point3<f64>,
+        direction_in_fingertip: Vector3<f64>,
+        distance: f64,
+    ) -> Result<Self> {
         Self::new(point_in_fingertip, direction_in_fingertip, PushMotion::Translation { distance })
     }
 
@@ -179,11 +187,20 @@ impl PushConfig {
             self.position_tolerance,
             self.angle_tolerance,
         ];
-        let non_negative = [self.approach_distance, self.contact_overshoot, self.contact_tolerance, self.retreat_distance, self.timeout_margin];
-        if positive.iter().all(|v| v.is_finite() && *v > 0.0) && non_negative.iter().all(|v| v.is_finite() && *v >= 0.0) {
+        let non_negative = [
+            self.approach_distance,
+            self.contact_overshoot,
+            self.contact_tolerance,
+            self.retreat_distance,
+            self.timeout_margin,
+        ];
+        if positive.iter().all(|v| v.is_finite() && *v > 0.0) && non_negative.iter().all(|v| v.is_finite() && *v >= 0.0)
+        {
             Ok(())
         } else {
-            Err(Error::InvalidConfig(format!("robot.push: speeds, gains and tolerances must be positive, distances non-negative; got {self:?}")))
+            Err(Error::InvalidConfig(format!(
+                "robot.push: speeds, gains and tolerances must be positive, distances non-negative; got {self:?}"
+            )))
         }
     }
 }
@@ -295,7 +312,8 @@ pub(crate) enum Mode {
 pub fn execute_push(robot: &mut dyn DualArm, config: &RobotConfig, push: &PushCommand) -> Result<PushReport> {
     config.validate()?;
     let ects = Ects::yumi(config.grasping_arm, robot.finger_position(config.grasping_arm), config.ects)?;
-    if let Reachability::Unreachable { step, outcome } = check_reachable(&ects, &robot.joint_positions(), config, push)? {
+    if let Reachability::Unreachable { step, outcome } = check_reachable(&ects, &robot.joint_positions(), config, push)?
+    {
         return Ok(PushReport::Unreachable { step, outcome });
     }
     robot.command_gripper(ects.pusher_arm(), GripperCommand::Close)?;
@@ -304,7 +322,13 @@ pub fn execute_push(robot: &mut dyn DualArm, config: &RobotConfig, push: &PushCo
 }
 
 /// The four steps on any backend (the robot, or the model for the reachability check).
-pub(crate) fn run_sequence(robot: &mut dyn DualArm, ects: &Ects, config: &RobotConfig, push: &PushCommand, mode: Mode) -> Result<Vec<StepReport>> {
+pub(crate) fn run_sequence(
+    robot: &mut dyn DualArm,
+    ects: &Ects,
+    config: &RobotConfig,
+    push: &PushCommand,
+    mode: Mode,
+) -> Result<Vec<StepReport>> {
     let c = &config.push;
     let mut tracking = Tracking {
         dt: config.control_period,
@@ -379,7 +403,10 @@ pub(crate) fn run_sequence(robot: &mut dyn DualArm, ects: &Ects, config: &RobotC
     let here = current(robot);
     let push_axis = (here.rotation * Vector3::z()).xy();
     let back = push_axis.try_normalize(1e-9).unwrap_or(u) * c.retreat_distance;
-    let retreat_pose = Pose::from_parts(Translation3::from(here.translation.vector - Vector3::new(back.x, back.y, 0.0)), here.rotation);
+    let retreat_pose = Pose::from_parts(
+        Translation3::from(here.translation.vector - Vector3::new(back.x, back.y, 0.0)),
+        here.rotation,
+    );
     let retreat = RelativePath::transfer(here, retreat_pose, c.transfer_speed, c.transfer_angular_speed);
     let (end, duration) = track(robot, ects, &retreat, &tracking)?;
     steps.push(report(PushStep::Retreat, end, duration));
@@ -391,7 +418,9 @@ fn report(step: PushStep, end: TrackEnd, duration: f64) -> StepReport {
         TrackEnd::Reached => (StepOutcome::Reached, None),
         TrackEnd::Contact(contact) => (StepOutcome::Reached, Some(contact)),
         TrackEnd::JointLimit(limit) => (StepOutcome::JointLimit { limit }, None),
-        TrackEnd::Timeout { position_error, angle_error } => (StepOutcome::Timeout { position_error, angle_error }, None),
+        TrackEnd::Timeout { position_error, angle_error } => {
+            (StepOutcome::Timeout { position_error, angle_error }, None)
+        }
     };
     StepReport { step, outcome, duration, contact }
 }

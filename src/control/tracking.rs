@@ -42,21 +42,27 @@ pub(crate) struct Tracking {
 }
 
 /// Runs `path` on `robot` until it ends; returns how, and the time taken (s).
-pub(crate) fn track(robot: &mut dyn DualArm, ects: &Ects, path: &RelativePath, tracking: &Tracking) -> Result<(TrackEnd, f64)> {
+pub(crate) fn track(
+    robot: &mut dyn DualArm,
+    ects: &Ects,
+    path: &RelativePath,
+    tracking: &Tracking,
+) -> Result<(TrackEnd, f64)> {
     let timeout = path.duration() + tracking.timeout_margin;
     let mut t = 0.0;
     loop {
-        if tracking.stop_on_contact {
-            if let Some(contact) = robot.contact(ects.pusher_arm()) {
-                return Ok((TrackEnd::Contact(contact), t));
-            }
+        if tracking.stop_on_contact
+            && let Some(contact) = robot.contact(ects.pusher_arm())
+        {
+            return Ok((TrackEnd::Contact(contact), t));
         }
         let q = robot.joint_positions();
         let current = ects.pusher_in_fingertip(&q);
         let (target, feed_forward) = path.sample(t);
         let position_error = target.translation.vector - current.translation.vector;
         let angle_error = (target.rotation * current.rotation.inverse()).scaled_axis();
-        let settled = position_error.norm() <= tracking.position_tolerance && angle_error.norm() <= tracking.angle_tolerance;
+        let settled =
+            position_error.norm() <= tracking.position_tolerance && angle_error.norm() <= tracking.angle_tolerance;
         if t >= path.duration() && settled {
             return Ok((TrackEnd::Reached, t));
         }

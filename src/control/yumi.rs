@@ -28,6 +28,8 @@ pub const FINGER_STROKE: f64 = 0.025;
 pub const CONTACT_FROM_TIP: f64 = 0.010;
 
 const PI_2: f64 = std::f64::consts::FRAC_PI_2;
+/// The URDF's literal for joints 1, 2, 7, 3 (π rad/s, as written there).
+#[allow(clippy::approx_constant)]
 const V_SLOW: f64 = 3.14159265359;
 const V_FAST: f64 = 6.98131700798;
 
@@ -36,24 +38,86 @@ const V_FAST: f64 = 6.98131700798;
 fn yumi_arm(side: Arm) -> ArmChain {
     let (first, names) = match side {
         Arm::Left => (
-            RevoluteJoint::from_urdf("yumi_joint_1_l", [0.05355, 0.0725, 0.41492], [0.9781, -0.5716, 2.3180], [0.0, 0.0, 1.0], [-2.94087978961, 2.94087978961, V_SLOW]),
-            ["yumi_joint_2_l", "yumi_joint_7_l", "yumi_joint_3_l", "yumi_joint_4_l", "yumi_joint_5_l", "yumi_joint_6_l"],
+            RevoluteJoint::from_urdf(
+                "yumi_joint_1_l",
+                [0.05355, 0.0725, 0.41492],
+                [0.9781, -0.5716, 2.3180],
+                [0.0, 0.0, 1.0],
+                [-2.94087978961, 2.94087978961, V_SLOW],
+            ),
+            [
+                "yumi_joint_2_l",
+                "yumi_joint_7_l",
+                "yumi_joint_3_l",
+                "yumi_joint_4_l",
+                "yumi_joint_5_l",
+                "yumi_joint_6_l",
+            ],
         ),
         Arm::Right => (
-            RevoluteJoint::from_urdf("yumi_joint_1_r", [0.05355, -0.0725, 0.41492], [-0.9795, -0.5682, -2.3155], [0.0, 0.0, 1.0], [-2.94087978961, 2.94087978961, V_SLOW]),
-            ["yumi_joint_2_r", "yumi_joint_7_r", "yumi_joint_3_r", "yumi_joint_4_r", "yumi_joint_5_r", "yumi_joint_6_r"],
+            RevoluteJoint::from_urdf(
+                "yumi_joint_1_r",
+                [0.05355, -0.0725, 0.41492],
+                [-0.9795, -0.5682, -2.3155],
+                [0.0, 0.0, 1.0],
+                [-2.94087978961, 2.94087978961, V_SLOW],
+            ),
+            [
+                "yumi_joint_2_r",
+                "yumi_joint_7_r",
+                "yumi_joint_3_r",
+                "yumi_joint_4_r",
+                "yumi_joint_5_r",
+                "yumi_joint_6_r",
+            ],
         ),
     };
     let z = [0.0, 0.0, 1.0];
     ArmChain {
         joints: [
             first,
-            RevoluteJoint::from_urdf(names[0], [0.03, 0.0, 0.1], [PI_2, 0.0, 0.0], z, [-2.50454747661, 0.759218224618, V_SLOW]),
-            RevoluteJoint::from_urdf(names[1], [-0.03, 0.17283, 0.0], [-PI_2, 0.0, 0.0], z, [-2.94087978961, 2.94087978961, V_SLOW]),
-            RevoluteJoint::from_urdf(names[2], [-0.04188, 0.0, 0.07873], [PI_2, -PI_2, 0.0], z, [-2.15548162621, 1.3962634016, V_SLOW]),
-            RevoluteJoint::from_urdf(names[3], [0.0405, 0.16461, 0.0], [-PI_2, 0.0, 0.0], z, [-5.06145483078, 5.06145483078, V_FAST]),
-            RevoluteJoint::from_urdf(names[4], [-0.027, 0.0, 0.10039], [PI_2, 0.0, 0.0], z, [-1.53588974176, 2.40855436775, V_FAST]),
-            RevoluteJoint::from_urdf(names[5], [0.027, 0.029, 0.0], [-PI_2, 0.0, 0.0], z, [-3.99680398707, 3.99680398707, V_FAST]),
+            RevoluteJoint::from_urdf(
+                names[0],
+                [0.03, 0.0, 0.1],
+                [PI_2, 0.0, 0.0],
+                z,
+                [-2.50454747661, 0.759218224618, V_SLOW],
+            ),
+            RevoluteJoint::from_urdf(
+                names[1],
+                [-0.03, 0.17283, 0.0],
+                [-PI_2, 0.0, 0.0],
+                z,
+                [-2.94087978961, 2.94087978961, V_SLOW],
+            ),
+            RevoluteJoint::from_urdf(
+                names[2],
+                [-0.04188, 0.0, 0.07873],
+                [PI_2, -PI_2, 0.0],
+                z,
+                [-2.15548162621, 1.3962634016, V_SLOW],
+            ),
+            RevoluteJoint::from_urdf(
+                names[3],
+                [0.0405, 0.16461, 0.0],
+                [-PI_2, 0.0, 0.0],
+                z,
+                [-5.06145483078, 5.06145483078, V_FAST],
+            ),
+            RevoluteJoint::from_urdf(
+                names[4],
+                [-0.027, 0.0, 0.10039],
+                [PI_2, 0.0, 0.0],
+                z,
+                [-1.53588974176, 2.40855436775, V_FAST],
+            ),
+            RevoluteJoint::from_urdf(
+                names[5],
+                [0.027, 0.029, 0.0],
+                [-PI_2, 0.0, 0.0],
+                z,
+                [-3.99680398707, 3.99680398707, V_FAST],
+            ),
         ],
     }
 }
@@ -157,6 +221,18 @@ pub fn default_grasp_configuration() -> JointVector {
 /// nearest limit): left F at (0.40, 0.10, 0.20) with the fingers at 0.01 m (a 20 mm thick
 /// object), z_F = −z, x_F = +y; right P at (0.40, −0.15, 0.25), x_P = +z, z_P = +x.
 const DEFAULT_GRASP_CONFIGURATION: [f64; 14] = [
-    -1.224865259481006, -1.6569472804000587, 1.138942647586443, 0.2807163892473719, 0.5923957901605419, 1.1992271611866494, 1.9407940233901142,
-    0.5207742827494799, -0.6362598963603814, -0.7556621116218744, 0.8508097263557662, 1.4990976145751287, -0.8704951037815606, 1.1976315243163531,
+    -1.224865259481006,
+    -1.6569472804000587,
+    1.138942647586443,
+    0.2807163892473719,
+    0.5923957901605419,
+    1.1992271611866494,
+    1.9407940233901142,
+    0.5207742827494799,
+    -0.6362598963603814,
+    -0.7556621116218744,
+    0.8508097263557662,
+    1.4990976145751287,
+    -0.8704951037815606,
+    1.1976315243163531,
 ];
