@@ -236,6 +236,9 @@ pub enum StepOutcome {
     },
     /// The guarded approach went `contact_overshoot` past the estimate without touching.
     NoContact,
+    /// The pusher touched something while moving to the approach pose (a collision: the push
+    /// is abandoned and the pusher moves back).
+    UnexpectedContact,
     /// A joint limit stopped the arms.
     JointLimit {
         /// The joint.
@@ -280,8 +283,8 @@ pub enum PushReport {
         /// How it failed.
         outcome: StepOutcome,
     },
-    /// The push was executed; the steps in order. After a failure in step 2 or 3 the sequence
-    /// is cut short, but the pusher still moves back (step 4).
+    /// The push was executed; the steps in order. After a failure in step 2 or 3, or a
+    /// collision in step 1, the sequence is cut short, but the pusher still moves back (step 4).
     Executed {
         /// One report per executed step.
         steps: Vec<StepReport>,
@@ -330,7 +333,7 @@ pub(crate) fn run_sequence(
     mode: Mode,
 ) -> Result<Vec<StepReport>> {
     let c = &config.push;
-    let mut tracking = Tracking {
+    let tracking = Tracking {
         dt: config.control_period,
         gain: c.feedback_gain,
         position_tolerance: c.position_tolerance,
@@ -341,16 +344,37 @@ pub(crate) fn run_sequence(
     let mut steps = Vec::with_capacity(4);
     let current = |robot: &dyn DualArm| ects.pusher_in_fingertip(&robot.joint_positions());
 
-    // 1) Approach pose.
+    // 1) Approach pose; a contact that appears on the way is a collision: stop and move back.
     let approach_pose = push.approach_pose(c.approach_distance);
     let to_approach = RelativePath::transfer(current(robot), approach_pose, c.transfer_speed, c.transfer_angular_speed);
-    let (end, duration) = track(robot, ects, &to_approach, &tracking)?;
+    let guard_transfer = mode == Mode::Execute && robot.contact(ects.pusher_arm()).is_none();
+    let (end, duration) = track(robot, ects, &to_approach, &Tracking { stop_on_contact: guard_transfer, ..tracking })?;
     steps.push(report(PushStep::Approach, end, duration));
-    if !steps[0].outcome.succeeded() {
+    let collided = steps[0].outcome == StepOutcome::UnexpectedContact;
+    if !steps[0].outcome.succeeded() && !collided {
         return Ok(steps);
     }
 
-    // 2) Guarded approach along u.
+    let u = push.direction_in_fingertip;
+    if !collided {
+        guarded_approach_and_push(robot, ects, config, push, mode, &tracking, &mut steps)?;
+    }
+    retreat(robot, ects, config, &u, &tracking, &mut steps)?;
+    Ok(steps)
+}
+
+/// Steps 2 (guarded approach along u) and 3 (push from wherever the contact happened).
+fn guarded_approach_and_push(
+    robot: &mut dyn DualArm,
+    ects: &Ects,
+    config: &RobotConfig,
+    push: &PushCommand,
+    mode: Mode,
+    tracking: &Tracking,
+    steps: &mut Vec<StepReport>,
+) -> Result<()> {
+    let c = &config.push;
+    let current = |robot: &dyn DualArm| ects.pusher_in_fingertip(&robot.joint_positions());
     let u = push.direction_in_fingertip;
     let start = current(robot);
     let (distance, stop_on_contact) = match mode {
@@ -358,11 +382,11 @@ pub(crate) fn run_sequence(
         Mode::ModelCheck => (c.approach_distance, false),
     };
     let guarded = RelativePath::Line { start, direction: u, speed: c.approach_speed, distance };
-    let (end, duration) = track(robot, ects, &guarded, &Tracking { stop_on_contact, ..tracking })?;
+    let (end, duration) = track(robot, ects, &guarded, &Tracking { stop_on_contact, ..*tracking })?;
     let guarded_report = match (end, mode) {
         (TrackEnd::Contact(contact), _) => {
-            let travelled = (current(robot).translation.vector - start.translation.vector).xy().dot(&u);
-            let early_by = c.approach_distance - travelled;
+            // How far before the push point (along u) the pusher stopped.
+            let early_by = (push.point_in_fingertip.coords - current(robot).translation.vector).xy().dot(&u);
             let outcome = if early_by > c.contact_tolerance {
                 StepOutcome::ContactEarly { distance: early_by }
             } else if early_by < -c.contact_tolerance {
@@ -379,44 +403,54 @@ pub(crate) fn run_sequence(
     };
     steps.push(guarded_report);
 
-    // 3) Push, from wherever the contact happened.
     if guarded_report.outcome.succeeded() {
-        tracking.stop_on_contact = false;
         let start = current(robot);
         let grasping = ects.grasping_arm();
         let end = match push.motion {
             PushMotion::Translation { distance } => {
                 robot.command_gripper(grasping, GripperCommand::Loose)?;
                 let path = RelativePath::Line { start, direction: u, speed: c.push_speed, distance };
-                let result = track(robot, ects, &path, &tracking);
+                let result = track(robot, ects, &path, tracking);
                 robot.command_gripper(grasping, GripperCommand::Close)?;
                 result?
             }
             PushMotion::Rotation { angle } => {
-                track(robot, ects, &RelativePath::Orbit { start, angle, rate: c.rotation_rate }, &tracking)?
+                track(robot, ects, &RelativePath::Orbit { start, angle, rate: c.rotation_rate }, tracking)?
             }
         };
         steps.push(report(PushStep::Push, end.0, end.1));
     }
+    Ok(())
+}
 
+/// Step 4.
+fn retreat(
+    robot: &mut dyn DualArm,
+    ects: &Ects,
+    config: &RobotConfig,
+    u: &Vector2<f64>,
+    tracking: &Tracking,
+    steps: &mut Vec<StepReport>,
+) -> Result<()> {
+    let c = &config.push;
     // 4) Move back against the pusher's current push direction (z_P projected on F's xy plane).
-    let here = current(robot);
+    let here = ects.pusher_in_fingertip(&robot.joint_positions());
     let push_axis = (here.rotation * Vector3::z()).xy();
-    let back = push_axis.try_normalize(1e-9).unwrap_or(u) * c.retreat_distance;
+    let back = push_axis.try_normalize(1e-9).unwrap_or(*u) * c.retreat_distance;
     let retreat_pose = Pose::from_parts(
         Translation3::from(here.translation.vector - Vector3::new(back.x, back.y, 0.0)),
         here.rotation,
     );
     let retreat = RelativePath::transfer(here, retreat_pose, c.transfer_speed, c.transfer_angular_speed);
-    let (end, duration) = track(robot, ects, &retreat, &tracking)?;
+    let (end, duration) = track(robot, ects, &retreat, tracking)?;
     steps.push(report(PushStep::Retreat, end, duration));
-    Ok(steps)
+    Ok(())
 }
 
 fn report(step: PushStep, end: TrackEnd, duration: f64) -> StepReport {
     let (outcome, contact) = match end {
         TrackEnd::Reached => (StepOutcome::Reached, None),
-        TrackEnd::Contact(contact) => (StepOutcome::Reached, Some(contact)),
+        TrackEnd::Contact(contact) => (StepOutcome::UnexpectedContact, Some(contact)),
         TrackEnd::JointLimit(limit) => (StepOutcome::JointLimit { limit }, None),
         TrackEnd::Timeout { position_error, angle_error } => {
             (StepOutcome::Timeout { position_error, angle_error }, None)

@@ -3,14 +3,17 @@
 //! virtual plane.
 
 use inhand::control::{Arm, Contact, DualArm, DualArmModel, GripperCommand, JointVector};
+use inhand::geometry::Pose;
 use inhand::nalgebra::{Point3, Unit, Vector3};
 
-/// A plane in the base frame; "inside" is where `normal · (x − point) < 0`.
+/// A plane, in the base frame or (`attached`) in the grasping fingertip frame F, moving with the
+/// held object; "inside" is where `normal · (x − point) < 0`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ContactPlane {
-    pub(crate) point_world: Point3<f64>,
+    pub(crate) point: Point3<f64>,
     /// Unit, pointing out of the virtual obstacle (towards the approaching pusher).
-    pub(crate) normal_world: Unit<Vector3<f64>>,
+    pub(crate) normal: Unit<Vector3<f64>>,
+    pub(crate) attached: bool,
 }
 
 #[derive(Debug)]
@@ -47,6 +50,12 @@ impl IdealArms {
             left_limits: false,
             pusher_trace_world: Vec::new(),
         }
+    }
+
+    pub(crate) fn fingertip_world(&self) -> Pose {
+        let arm = self.pusher.other();
+        let tool = self.model.fingertip_in_flange(self.finger_positions[index(arm)]);
+        self.model.arm(arm).tool_pose(&arm.joints(&self.q), &tool)
     }
 
     pub(crate) fn pusher_origin_world(&self) -> Point3<f64> {
@@ -100,7 +109,9 @@ impl DualArm for IdealArms {
             return None;
         }
         let point_world = self.pusher_origin_world();
-        let separation = plane.normal_world.dot(&(point_world - plane.point_world));
-        (separation <= 0.0).then_some(Contact { point_world, normal_world: plane.normal_world, separation })
+        let frame = if plane.attached { self.fingertip_world() } else { Pose::identity() };
+        let normal_world = Unit::new_unchecked(frame.rotation * plane.normal.into_inner());
+        let separation = normal_world.dot(&(point_world - frame * plane.point));
+        (separation <= 0.0).then_some(Contact { point_world, normal_world, separation })
     }
 }

@@ -7,6 +7,7 @@ use inhand::control::{
     check_reachable, execute_push,
 };
 use inhand::geometry::Pose;
+use inhand::control::DualArm;
 use inhand::nalgebra::{Point3, Unit, Vector3};
 
 const FINGER: f64 = 0.01;
@@ -27,14 +28,11 @@ fn fingertip_world() -> Pose {
 }
 
 /// A robot whose pusher touches a virtual plane `early` metres before `point` (F frame), the
-/// plane facing the approaching pusher.
+/// plane facing the approaching pusher and moving with the held object.
 fn robot_with_plane(point: Point3<f64>, direction: Vector3<f64>, early: f64) -> IdealArms {
     let mut robot = IdealArms::new(default_grasp_configuration(), FINGER, Arm::Right);
-    let f = fingertip_world();
-    robot.plane = Some(ContactPlane {
-        point_world: f * (point - direction * early),
-        normal_world: Unit::new_normalize(f.rotation * -direction),
-    });
+    robot.plane =
+        Some(ContactPlane { point: point - direction * early, normal: Unit::new_normalize(-direction), attached: true });
     robot
 }
 
@@ -45,9 +43,11 @@ fn steps(report: &PushReport) -> Vec<(PushStep, StepOutcome)> {
     }
 }
 
+/// Signed distance of a base-frame point from the plane, for the default (unmoved) grasp.
 fn plane_distance(robot: &IdealArms, p: &Point3<f64>) -> f64 {
     let plane = robot.plane.expect("plane");
-    plane.normal_world.dot(&(p - plane.point_world))
+    let f = fingertip_world();
+    plane.normal.dot(&(f.inverse() * p - plane.point))
 }
 
 #[test]
@@ -161,4 +161,38 @@ fn push_commands_off_the_sliding_plane_or_not_finite_are_rejected() {
     assert!(PushCommand::rotation(Point3::new(f64::NAN, 0.0, 0.0), forward(), 0.1).is_err());
     let scaled = PushCommand::translation(side_point(), Vector3::new(0.0, 3.0, 0.0), 0.01).expect("normalised");
     assert!((scaled.direction_in_fingertip.norm() - 1.0).abs() < 1e-15);
+}
+
+#[test]
+fn guarded_approach_stops_at_an_early_contact_for_every_coordination() {
+    for a in [0.0, 0.5] {
+        let mut config = RobotConfig::default();
+        config.ects.coordination = a;
+        let push = PushCommand::translation(side_point(), forward(), 0.01).expect("push");
+        let mut robot = robot_with_plane(side_point(), forward(), 0.01);
+        let report = execute_push(&mut robot, &config, &push).expect("executes");
+        let outcome = steps(&report)[1].1;
+        let StepOutcome::ContactEarly { distance } = outcome else { panic!("a = {a}: got {outcome:?}") };
+        assert!((distance - 0.01).abs() < 1e-3, "a = {a}: contact {distance} m early");
+        assert!(report.completed(), "a = {a}: {report:?}");
+        assert!(robot.max_velocity_ratio <= 1.0 && !robot.left_limits);
+        // With a < 1 the grasping gripper moves as well.
+        let moved = (robot.fingertip_world().translation.vector - fingertip_world().translation.vector).norm();
+        assert!(moved > 1e-3, "a = {a}: the grasping gripper moved {moved} m");
+    }
+}
+
+#[test]
+fn a_contact_on_the_way_to_the_approach_pose_abandons_the_push_and_moves_back() {
+    let push = PushCommand::translation(side_point(), forward(), 0.02).expect("push");
+    let mut robot = IdealArms::new(default_grasp_configuration(), FINGER, Arm::Right);
+    // An obstacle at x_F > −0.15: the pusher starts outside it, the approach pose is inside.
+    robot.plane = Some(ContactPlane { point: Point3::new(-0.15, 0.0, 0.0), normal: -Vector3::x_axis(), attached: true });
+    assert!(robot.contact(Arm::Right).is_none());
+    let report = execute_push(&mut robot, &RobotConfig::default(), &push).expect("executes");
+    let outcomes = steps(&report);
+    assert_eq!(outcomes[0], (PushStep::Approach, StepOutcome::UnexpectedContact));
+    assert_eq!(outcomes.last().map(|o| o.0), Some(PushStep::Retreat));
+    assert!(!report.completed());
+    assert_eq!(robot.gripper_log, vec![(Arm::Right, GripperCommand::Close)]);
 }
