@@ -74,3 +74,59 @@ impl RelativePath {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn start() -> Pose {
+        Pose::new(Vector3::new(-0.1, 0.03, 0.01), Vector3::new(0.2, -0.4, 1.0))
+    }
+
+    /// The feed-forward twist is the time derivative of the target pose (central differences).
+    fn assert_feed_forward_is_the_derivative(path: &RelativePath) {
+        let h = 1e-6;
+        for k in 1..10 {
+            let t = path.duration() * k as f64 / 10.0;
+            let (before, after) = (path.sample(t - h).0, path.sample(t + h).0);
+            let linear = (after.translation.vector - before.translation.vector) / (2.0 * h);
+            let angular = (after.rotation * before.rotation.inverse()).scaled_axis() / (2.0 * h);
+            let twist = path.sample(t).1;
+            assert!((twist.linear - linear).norm() < 1e-6, "{path:?} at {t}: linear");
+            assert!((twist.angular - angular).norm() < 1e-6, "{path:?} at {t}: angular");
+        }
+    }
+
+    #[test]
+    fn feed_forward_twists_are_the_derivatives_of_the_target_poses() {
+        let end = Pose::new(Vector3::new(0.05, -0.02, 0.0), Vector3::new(-0.3, 0.1, 2.0));
+        assert_feed_forward_is_the_derivative(&RelativePath::transfer(start(), end, 0.1, 1.0));
+        let direction = Vector2::new(0.6, 0.8);
+        assert_feed_forward_is_the_derivative(&RelativePath::Line {
+            start: start(),
+            direction,
+            speed: 0.01,
+            distance: 0.02,
+        });
+        assert_feed_forward_is_the_derivative(&RelativePath::Orbit { start: start(), angle: -0.5, rate: 0.2 });
+    }
+
+    #[test]
+    fn paths_end_at_their_targets_and_then_hold_still() {
+        let end = Pose::new(Vector3::new(0.05, -0.02, 0.0), Vector3::new(-0.3, 0.1, 2.0));
+        let transfer = RelativePath::transfer(start(), end, 0.1, 1.0);
+        let (at_end, twist) = transfer.sample(transfer.duration() + 1.0);
+        assert!((at_end.translation.vector - end.translation.vector).norm() < 1e-12);
+        assert!(at_end.rotation.angle_to(&end.rotation) < 1e-9);
+        assert_eq!(twist, Twist::zero());
+        let orbit = RelativePath::Orbit { start: start(), angle: 0.4, rate: 0.2 };
+        assert!((orbit.duration() - 2.0).abs() < 1e-12);
+        let turned = orbit.sample(orbit.duration()).0;
+        let expected = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.4) * start().translation.vector;
+        assert!((turned.translation.vector - expected).norm() < 1e-12);
+        let line =
+            RelativePath::Line { start: start(), direction: Vector2::new(0.0, -1.0), speed: 0.01, distance: 0.03 };
+        let moved = line.sample(10.0).0.translation.vector - start().translation.vector;
+        assert!((moved - Vector3::new(0.0, -0.03, 0.0)).norm() < 1e-12);
+    }
+}

@@ -85,6 +85,19 @@ impl PushCommand {
         Ok(Self { point_in_fingertip, direction_in_fingertip: planar / planar.norm(), motion })
     }
 
+    /// A push given in the object frame, as the planner gives it: the push point and the
+    /// pusher's direction (object frame) are mapped into F by `object_in_fingertip` (the grasp,
+    /// common conventions), and the direction is projected onto F's xy plane (the sliding plane).
+    pub fn from_object_frame(
+        object_in_fingertip: &Pose,
+        point_object: &Point3<f64>,
+        direction_object: &Vector3<f64>,
+        motion: PushMotion,
+    ) -> Result<Self> {
+        let direction = object_in_fingertip.rotation * direction_object;
+        Self::new(object_in_fingertip * point_object, Vector3::new(direction.x, direction.y, 0.0), motion)
+    }
+
     /// A translational push of `distance` m.
     pub fn translation(
         point_in_fingertip: Point3<f64>,

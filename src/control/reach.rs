@@ -33,7 +33,6 @@ pub fn check_reachable(ects: &Ects, q: &JointVector, config: &RobotConfig, push:
     let failed = steps.iter().find(|s| !s.outcome.succeeded());
     Ok(match failed {
         Some(s) => Reachability::Unreachable { step: s.step, outcome: s.outcome },
-        None if steps.len() < 4 => Reachability::Unreachable { step: PushStep::Push, outcome: StepOutcome::NoContact },
         None => Reachability::Reachable,
     })
 }

@@ -171,6 +171,17 @@ impl DualArmModel {
         self.gripper_in_flange * fingertip_in_gripper(finger_position + FINGER_THICKNESS)
     }
 
+    /// The link frames of `arm`'s two fingers, base frame, for the arm's joints `arm_q` and a
+    /// finger position (0..0.025 m): `[gripper_*_finger_r, gripper_*_finger_l]` as in the URDF,
+    /// where the finger mesh `meshes/gripper/coarse/finger.stl` is attached. The first is the
+    /// grasping finger of F, the second the pushing finger of P.
+    pub fn finger_poses(&self, arm: Arm, arm_q: &ArmJoints, finger_position: f64) -> [Pose; 2] {
+        let gripper = self.arm(arm).flange_pose(arm_q) * self.gripper_in_flange;
+        let grasping = urdf_origin([-finger_position, -0.0065, FINGER_BASE_HEIGHT], [0.0, 0.0, 0.0]);
+        let other = urdf_origin([finger_position, 0.0065, FINGER_BASE_HEIGHT], [0.0, 0.0, std::f64::consts::PI]);
+        [gripper * grasping, gripper * other]
+    }
+
     /// Lower joint position limits, radians.
     pub fn lower_limits(&self) -> JointVector {
         self.stack(ArmChain::lower_limits)

@@ -1,13 +1,13 @@
 //! The push primitive (IV-B) on the ideal kinematic backend.
 
 use super::backend::{ContactPlane, IdealArms};
+use inhand::control::DualArm;
 use inhand::control::yumi::default_grasp_configuration;
 use inhand::control::{
     Arm, Ects, GripperCommand, PushCommand, PushReport, PushStep, Reachability, RobotConfig, StepOutcome,
     check_reachable, execute_push,
 };
 use inhand::geometry::Pose;
-use inhand::control::DualArm;
 use inhand::nalgebra::{Point3, Unit, Vector3};
 
 const FINGER: f64 = 0.01;
@@ -31,8 +31,11 @@ fn fingertip_world() -> Pose {
 /// plane facing the approaching pusher and moving with the held object.
 fn robot_with_plane(point: Point3<f64>, direction: Vector3<f64>, early: f64) -> IdealArms {
     let mut robot = IdealArms::new(default_grasp_configuration(), FINGER, Arm::Right);
-    robot.plane =
-        Some(ContactPlane { point: point - direction * early, normal: Unit::new_normalize(-direction), attached: true });
+    robot.plane = Some(ContactPlane {
+        point: point - direction * early,
+        normal: Unit::new_normalize(-direction),
+        attached: true,
+    });
     robot
 }
 
@@ -187,7 +190,8 @@ fn a_contact_on_the_way_to_the_approach_pose_abandons_the_push_and_moves_back() 
     let push = PushCommand::translation(side_point(), forward(), 0.02).expect("push");
     let mut robot = IdealArms::new(default_grasp_configuration(), FINGER, Arm::Right);
     // An obstacle at x_F > −0.15: the pusher starts outside it, the approach pose is inside.
-    robot.plane = Some(ContactPlane { point: Point3::new(-0.15, 0.0, 0.0), normal: -Vector3::x_axis(), attached: true });
+    robot.plane =
+        Some(ContactPlane { point: Point3::new(-0.15, 0.0, 0.0), normal: -Vector3::x_axis(), attached: true });
     assert!(robot.contact(Arm::Right).is_none());
     let report = execute_push(&mut robot, &RobotConfig::default(), &push).expect("executes");
     let outcomes = steps(&report);
@@ -195,4 +199,21 @@ fn a_contact_on_the_way_to_the_approach_pose_abandons_the_push_and_moves_back() 
     assert_eq!(outcomes.last().map(|o| o.0), Some(PushStep::Retreat));
     assert!(!report.completed());
     assert_eq!(robot.gripper_log, vec![(Arm::Right, GripperCommand::Close)]);
+}
+
+#[test]
+fn a_push_in_the_object_frame_is_mapped_into_the_fingertip_frame() {
+    use inhand::control::PushMotion;
+    // Object frame turned by 90° about z_F and shifted: the object's x is F's y.
+    let object_in_fingertip =
+        Pose::new(Vector3::new(0.01, 0.02, 0.0), Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
+    let push = PushCommand::from_object_frame(
+        &object_in_fingertip,
+        &Point3::new(0.1, 0.0, 0.0),
+        &Vector3::new(1.0, 0.0, 0.001),
+        PushMotion::Rotation { angle: 0.2 },
+    )
+    .expect("push");
+    assert!((push.point_in_fingertip - Point3::new(0.01, 0.12, 0.0)).norm() < 1e-12);
+    assert!((push.direction_in_fingertip - inhand::nalgebra::Vector2::new(0.0, 1.0)).norm() < 1e-6);
 }

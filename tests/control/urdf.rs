@@ -200,6 +200,10 @@ fn urdf_forward_kinematics_matches_the_model_at_random_configurations() {
             assert_close(&flange, &urdf_pose(&flange_chain, &q, 0.0), 1e-9, "flange");
             let gripper = (chain.flange_pose(&q) * model.gripper_in_flange).to_homogeneous();
             assert_close(&gripper, &urdf_pose(&gripper_chain, &q, 0.0), 1e-9, "gripper base");
+            let [finger_r, finger_l] = model.finger_poses(arm, &q, finger);
+            assert_close(&finger_r.to_homogeneous(), &urdf_pose(&finger_chain, &q, finger), 1e-9, "finger_r");
+            let finger_l_chain = chain_to(&joints, &format!("gripper_{side}_finger_l"));
+            assert_close(&finger_l.to_homogeneous(), &urdf_pose(&finger_l_chain, &q, finger), 1e-9, "finger_l");
             // F's origin: on the grasping finger's (finger_r's) pad, 10 mm below its 52.2 mm tip,
             // on the finger's centre line (finger-frame y = 0.0065, i.e. gripper-base y = 0).
             let fingertip = chain.tool_pose(&q, &model.fingertip_in_flange(finger));
