@@ -37,7 +37,8 @@ pub struct EctsConfig {
     /// λ_max: the damping at a singular configuration (default 0.03); λ² = (1 − (σ/ε)²) λ_max².
     pub max_damping: f64,
     /// Gain of the null-space motion away from joint limits, rad/s at a limit (default 0.5).
-    /// It acts only in the outer 40 % of each joint's half range.
+    /// It acts only in the outer 40 % of each joint's half range, and only on an arm whose task
+    /// twist is non-zero (an arm told to stand still does not move at all).
     pub null_space_gain: f64,
 }
 
@@ -194,10 +195,19 @@ impl Ects {
     /// the absolute twist `absolute_world` and the relative twist `relative_in_fingertip`
     /// (^g ẋ_r: the pusher's twist relative to F, components in F).
     pub fn arm_twists(&self, q: &JointVector, absolute_world: &Twist, relative_in_fingertip: &Twist) -> (Twist, Twist) {
+        self.split(&self.fingertip_world(q), &self.pusher_world(q), absolute_world, relative_in_fingertip)
+    }
+
+    /// Eq. 5 for the frames F and P (base frame).
+    fn split(
+        &self,
+        fingertip_world: &Pose,
+        pusher_world: &Pose,
+        absolute_world: &Twist,
+        relative_in_fingertip: &Twist,
+    ) -> (Twist, Twist) {
         let a = self.config.coordination;
-        let fingertip_world = self.fingertip_world(q);
-        let pusher_world = self.pusher_world(q);
-        let relative_world = relative_in_fingertip.rotated_by(&fingertip_world);
+        let relative_world = relative_in_fingertip.rotated_by(fingertip_world);
         let grasping_angular = absolute_world.angular - (1.0 - a) * relative_world.angular;
         let lever = pusher_world.translation.vector - fingertip_world.translation.vector;
         let difference = Twist::new(relative_world.linear + grasping_angular.cross(&lever), relative_world.angular);
@@ -234,9 +244,11 @@ impl Ects {
         if !q.iter().all(|v| v.is_finite()) || !absolute_world.is_finite() || !relative_in_fingertip.is_finite() {
             return Err(Error::InvalidConfig("ECTS step: joint state and twists must be finite".into()));
         }
-        let (grasping_twist, pusher_twist) = self.arm_twists(q, absolute_world, relative_in_fingertip);
-        let [jg, jp] = self.jacobians(q);
         let (g, p) = (self.grasping_arm, self.pusher_arm());
+        let (fingertip_world, jg) = self.model.arm(g).tool_pose_and_jacobian(&g.joints(q), &self.fingertip_in_flange);
+        let (pusher_world, jp) = self.model.arm(p).tool_pose_and_jacobian(&p.joints(q), &self.pusher_in_flange);
+        let (grasping_twist, pusher_twist) =
+            self.split(&fingertip_world, &pusher_world, absolute_world, relative_in_fingertip);
         let grasping = solve_arm(&jg, &grasping_twist.to_vector(), &g.joints(q), self.model.arm(g), &self.config);
         let pusher = solve_arm(&jp, &pusher_twist.to_vector(), &p.joints(q), self.model.arm(p), &self.config);
         let mut joint_velocities = JointVector::zeros();
@@ -292,7 +304,7 @@ struct ArmSolution {
 }
 
 /// Damped least squares (damping only below the singular value threshold) plus null-space
-/// motion away from joint limits.
+/// motion away from joint limits (only for an arm with a non-zero task twist).
 fn solve_arm(
     jacobian: &ArmJacobian,
     twist: &Vector6<f64>,
@@ -339,9 +351,7 @@ fn solve_arm(
         let excess = ((x.abs() - 0.6) / 0.4).max(0.0);
         -x.signum() * excess * config.null_space_gain
     });
-    ArmSolution {
-        joint_velocities: task + projector * away_from_limits,
-        min_singular_value,
-        damping: damping_sq.sqrt(),
-    }
+    // An arm told to stand still (e.g. the grasping arm for a = 1) stands still: no self-motion.
+    let null_space = if twist.iter().all(|&c| c == 0.0) { ArmJoints::zeros() } else { projector * away_from_limits };
+    ArmSolution { joint_velocities: task + null_space, min_singular_value, damping: damping_sq.sqrt() }
 }

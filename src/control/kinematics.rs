@@ -7,7 +7,7 @@
 
 use super::arm::{ArmJoints, JOINTS_PER_ARM};
 use crate::geometry::Pose;
-use nalgebra::{Point3, SMatrix, Translation3, Unit, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{SMatrix, Translation3, Unit, UnitQuaternion, Vector3, Vector6};
 
 /// The 6×7 geometric Jacobian of one arm: rows (v, ω), columns the joints in chain order.
 pub type ArmJacobian = SMatrix<f64, 6, 7>;
@@ -98,23 +98,22 @@ impl ArmChain {
     /// The geometric Jacobian at the tool frame's origin, base frame: rows 0..3 the linear
     /// velocity of the tool origin (m/s per rad/s), rows 3..6 the angular velocity.
     pub fn jacobian(&self, q: &ArmJoints, tool_in_flange: &Pose) -> ArmJacobian {
+        self.tool_pose_and_jacobian(q, tool_in_flange).1
+    }
+
+    /// [`ArmChain::tool_pose`] and [`ArmChain::jacobian`] from one forward-kinematics pass.
+    pub fn tool_pose_and_jacobian(&self, q: &ArmJoints, tool_in_flange: &Pose) -> (Pose, ArmJacobian) {
         let poses = self.link_poses(q);
-        let tool_origin: Point3<f64> = (poses.flange() * tool_in_flange) * Point3::origin();
+        let tool = poses.flange() * tool_in_flange;
+        let tool_origin = tool.translation.vector;
         let mut jacobian = ArmJacobian::zeros();
         for (i, joint) in self.joints.iter().enumerate() {
             let axis_world = poses.links[i].rotation * joint.axis.into_inner();
-            let joint_origin = poses.links[i].translation.vector;
-            let linear = axis_world.cross(&(tool_origin.coords - joint_origin));
-            jacobian.fixed_view_mut::<6, 1>(0, i).copy_from(&Vector6::new(
-                linear.x,
-                linear.y,
-                linear.z,
-                axis_world.x,
-                axis_world.y,
-                axis_world.z,
-            ));
+            let linear = axis_world.cross(&(tool_origin - poses.links[i].translation.vector));
+            let column = Vector6::new(linear.x, linear.y, linear.z, axis_world.x, axis_world.y, axis_world.z);
+            jacobian.fixed_view_mut::<6, 1>(0, i).copy_from(&column);
         }
-        jacobian
+        (tool, jacobian)
     }
 
     /// Lower position limits, radians.

@@ -103,9 +103,36 @@ fn with_a_1_the_grasping_gripper_stays_still_and_with_a_0_the_pusher_does() {
     let (_, grasping_motion, pusher_motion) = pusher_motion_over_a_short_step(&ects(1.0), &relative);
     assert!(grasping_motion.translation.vector.norm() < 1e-9 && grasping_motion.rotation.angle() < 1e-9);
     assert!(pusher_motion.translation.vector.norm() > 1e-7, "the pusher does move");
+    // Not even by self-motion: its joints stand still, also with a joint (4) near its limit,
+    // where a moving arm gets null-space motion.
+    let mut q = default_grasp_configuration();
+    q[4] = 4.5;
+    q[7 + 4] = 4.5;
+    let command = ects(1.0).step(&q, &Twist::zero(), &relative, 0.004).expect("step");
+    assert_eq!(Arm::Left.joints(&command.joint_velocities), inhand::control::ArmJoints::zeros());
+    let command = ects(0.0).step(&q, &Twist::zero(), &relative, 0.004).expect("step");
+    assert_eq!(Arm::Right.joints(&command.joint_velocities), inhand::control::ArmJoints::zeros());
     let (_, grasping_motion, pusher_motion) = pusher_motion_over_a_short_step(&ects(0.0), &relative);
     assert!(pusher_motion.translation.vector.norm() < 1e-9 && pusher_motion.rotation.angle() < 1e-9);
     assert!(grasping_motion.translation.vector.norm() > 1e-7, "the grasping gripper does move");
+}
+
+#[test]
+fn null_space_motion_moves_a_joint_near_its_limit_away_without_changing_the_tool_twist() {
+    let mut q = default_grasp_configuration();
+    let j = 7 + 4; // the pusher's joint 4, 4.5 of ±5.06 rad
+    q[j] = 4.5;
+    let relative = mixed_relative_twist();
+    let with = ects(1.0).step(&q, &Twist::zero(), &relative, 0.004).expect("step");
+    let without_e =
+        Ects::yumi(Arm::Left, FINGER, EctsConfig { null_space_gain: 0.0, ..EctsConfig::default() }).expect("config");
+    let without = without_e.step(&q, &Twist::zero(), &relative, 0.004).expect("step");
+    let driven = without.joint_velocities[j] - with.joint_velocities[j];
+    assert!(driven > 0.01, "joint 4 is driven down, away from its upper limit (by {driven} rad/s)");
+    let [_, jp] = without_e.jacobians(&q);
+    let twist_with = jp * Arm::Right.joints(&with.joint_velocities);
+    let twist_without = jp * Arm::Right.joints(&without.joint_velocities);
+    assert!((twist_with - twist_without).norm() < 1e-9 * twist_without.norm());
 }
 
 #[test]
