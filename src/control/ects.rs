@@ -30,7 +30,9 @@ use serde::Deserialize;
 #[serde(default, deny_unknown_fields)]
 pub struct EctsConfig {
     /// The coordination a ∈ [0, 1] of eq. 5: 1 = only the pusher moves (the paper's
-    /// experiments), 0 = only the grasping arm moves (pushing against a fixed contact).
+    /// experiments), 0 = only the grasping arm moves (pushing against a fixed contact). Not read
+    /// from a file here: it is `[robot] coordination` ([`RobotConfig`](super::RobotConfig)).
+    #[serde(skip)]
     pub coordination: f64,
     /// ε: damping starts when an arm's smallest singular value drops below this (default 0.03).
     pub singular_value_threshold: f64,

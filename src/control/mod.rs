@@ -31,8 +31,35 @@
 //! # Ok(()) }
 //! ```
 //!
-//! Frames: the base frame is the YuMi's `yumi_base_link` (z up, metres). Twists are (v, ω),
-//! linear first, the linear part being the velocity of the frame's origin.
+//! ## Frames, units, signs
+//!
+//! - **Base frame** = the URDF's `yumi_base_link` (z up, metres); the URDF's `world` link is
+//!   0.1 m below it and is not part of the model.
+//! - **Joints**: [`JointVector`] = left arm's 7 then right arm's 7, each in chain order
+//!   1, 2, 7, 3, 4, 5, 6, radians, zero as in the URDF.
+//! - **F** (grasping fingertip frame, the common convention): origin on the pad of the
+//!   grasping arm's `gripper_*_finger_r`, 10 mm from its tip; z_F = closing axis towards the
+//!   other finger; x_F = along the finger towards the gripper base. Its xy plane is the sliding
+//!   plane, and eq. 3 / eq. 4 are written in it.
+//! - **P** (pusher frame): on the outer face of the pusher's `gripper_*_finger_l` (fingers
+//!   closed), same height; z_P = the face's outward normal = the push direction. During a push
+//!   P is held at x_P = −z_F (fingers pointing along z_F), z_P = u.
+//! - **Twists** ([`Twist`]) are (v, ω), linear first, v the velocity of the frame's origin.
+//! - **From a plan** (DESIGN signs): a fingertip translation t along d is a
+//!   [`PushMotion::Translation`] of |t| with the pusher moving along u = −d (the object's
+//!   motion); a finger rotation r is a [`PushMotion::Rotation`] of −r about z_F. Push points and
+//!   directions in the object frame go through [`PushCommand::from_object_frame`] with the
+//!   grasp `object_in_fingertip`.
+//!
+//! ## Writing a backend
+//!
+//! Implement the six methods of [`DualArm`]: positions and velocities of the 14 joints, the
+//! finger position per arm (it places F), a velocity step of `dt` seconds, the three gripper
+//! commands ([`GripperCommand::Loose`] must let the held object slide under a push), and the
+//! pusher's contact with the object ([`Contact`], base frame). The controller never commands
+//! beyond the limits of [`DualArmModel::yumi`]. The geometry to draw or collide: link frames
+//! from [`ArmChain::link_poses`] (the URDF's `yumi_link_*`), finger link frames from
+//! [`DualArmModel::finger_poses`].
 
 mod arm;
 mod config;

@@ -4,8 +4,9 @@
 //!    the push point, back along the push direction u, in the push orientation.
 //! 2. **Guarded approach**: P moves slowly along u and stops at the first contact, which may come
 //!    earlier than the estimate from a partial cloud (or later, up to `contact_overshoot`).
-//! 3. **Push**: a translation (eq. 3, grasping gripper loose, then firm again) or a rotation
-//!    about z_F (eq. 4), from wherever the contact happened.
+//! 3. **Push**: a translation (eq. 3, grasping gripper [`GripperCommand::Loose`], then
+//!    [`GripperCommand::Close`] again) or a rotation about z_F (eq. 4, the grasp stays as it is:
+//!    the object pivots about the fingertip axis), from wherever the contact happened.
 //! 4. **Move back**: P retreats `retreat_distance` against its push direction.
 //!
 //! **Pusher orientation**: the pusher's fingers are closed and point along z_F (for the default
@@ -327,7 +328,7 @@ pub(crate) enum Mode {
 /// four steps. Errors only for invalid configuration or a backend error.
 pub fn execute_push(robot: &mut dyn DualArm, config: &RobotConfig, push: &PushCommand) -> Result<PushReport> {
     config.validate()?;
-    let ects = Ects::yumi(config.grasping_arm, robot.finger_position(config.grasping_arm), config.ects)?;
+    let ects = Ects::yumi(config.grasping_arm, robot.finger_position(config.grasping_arm), config.ects_config())?;
     if let Reachability::Unreachable { step, outcome } = check_reachable(&ects, &robot.joint_positions(), config, push)?
     {
         return Ok(PushReport::Unreachable { step, outcome });

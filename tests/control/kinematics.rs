@@ -65,17 +65,23 @@ fn default_grasp_configuration_is_within_limits_well_conditioned_and_holds_the_c
 fn robot_config_defaults_fill_an_empty_table_and_bad_values_are_rejected() {
     let config: RobotConfig = toml::from_str("").expect("empty table");
     assert_eq!(config.grasping_arm, Arm::Left);
-    assert_eq!(config.ects.coordination, 1.0);
+    assert_eq!(config.ects_config().coordination, 1.0);
     assert_eq!(config.initial_joint_positions(), default_grasp_configuration());
     config.validate().expect("defaults are valid");
 
-    let right: RobotConfig = toml::from_str("grasping_arm = \"right\"\n[ects]\ncoordination = 0.5\n").expect("parse");
+    let right: RobotConfig =
+        toml::from_str("grasping_arm = \"right\"\ncoordination = 0.5\n[ects]\nmax_damping = 0.05\n").expect("parse");
     assert_eq!(right.grasping_arm, Arm::Right);
-    assert_eq!(right.ects.coordination, 0.5);
+    assert_eq!(right.ects_config().coordination, 0.5);
+    assert_eq!(right.ects_config().max_damping, 0.05);
 
-    let bad_a: RobotConfig = toml::from_str("[ects]\ncoordination = 1.5\n").expect("parse");
+    let bad_a: RobotConfig = toml::from_str("coordination = 1.5\n").expect("parse");
     assert!(bad_a.validate().is_err());
     let beyond = RobotConfig { initial_joints: Some([3.0; 14]), ..RobotConfig::default() };
     assert!(beyond.validate().is_err());
     assert!(toml::from_str::<RobotConfig>("grasping_arm = \"middle\"").is_err());
+    assert!(
+        toml::from_str::<RobotConfig>("[ects]\ncoordination = 0.5").is_err(),
+        "a lives in [robot], not [robot.ects]"
+    );
 }

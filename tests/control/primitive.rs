@@ -23,7 +23,7 @@ fn forward() -> Vector3<f64> {
 }
 
 fn fingertip_world() -> Pose {
-    let e = Ects::yumi(Arm::Left, FINGER, RobotConfig::default().ects).expect("config");
+    let e = Ects::yumi(Arm::Left, FINGER, RobotConfig::default().ects_config()).expect("config");
     e.fingertip_world(&default_grasp_configuration())
 }
 
@@ -125,7 +125,7 @@ fn an_unreachable_push_is_reported_and_never_attempted() {
 #[test]
 fn the_reachability_check_accepts_a_push_in_front_of_the_grasp() {
     let config = RobotConfig::default();
-    let e = Ects::yumi(Arm::Left, FINGER, config.ects).expect("config");
+    let e = Ects::yumi(Arm::Left, FINGER, config.ects_config()).expect("config");
     let push = PushCommand::rotation(side_point(), forward(), 0.3).expect("push");
     let verdict = check_reachable(&e, &default_grasp_configuration(), &config, &push).expect("check");
     assert_eq!(verdict, Reachability::Reachable);
@@ -170,7 +170,7 @@ fn push_commands_off_the_sliding_plane_or_not_finite_are_rejected() {
 fn guarded_approach_stops_at_an_early_contact_for_every_coordination() {
     for a in [0.0, 0.5] {
         let mut config = RobotConfig::default();
-        config.ects.coordination = a;
+        config.coordination = a;
         let push = PushCommand::translation(side_point(), forward(), 0.01).expect("push");
         let mut robot = robot_with_plane(side_point(), forward(), 0.01);
         let report = execute_push(&mut robot, &config, &push).expect("executes");
