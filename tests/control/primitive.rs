@@ -169,8 +169,7 @@ fn push_commands_off_the_sliding_plane_or_not_finite_are_rejected() {
 #[test]
 fn guarded_approach_stops_at_an_early_contact_for_every_coordination() {
     for a in [0.0, 0.5] {
-        let mut config = RobotConfig::default();
-        config.coordination = a;
+        let config = RobotConfig { coordination: a, ..RobotConfig::default() };
         let push = PushCommand::translation(side_point(), forward(), 0.01).expect("push");
         let mut robot = robot_with_plane(side_point(), forward(), 0.01);
         let report = execute_push(&mut robot, &config, &push).expect("executes");
