@@ -270,3 +270,23 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_joint_already_beyond_its_limit_is_never_driven_further_out() {
+    let e = ects(1.0);
+    let mut q = default_grasp_configuration();
+    let j = 7 + 4;
+    q[j] = e.model().upper_limits()[j] + 0.01;
+    let mut driven_out = 0;
+    for k in 0..50 {
+        let angle = k as f64 * 0.7;
+        let relative =
+            Twist::new(Vector3::new(angle.cos(), angle.sin(), 0.3) * 0.05, Vector3::new(0.0, 0.3 * angle.sin(), 0.3));
+        let command = e.step(&q, &Twist::zero(), &relative, 0.004).expect("step");
+        assert!(command.joint_velocities[j] <= 0.0, "joint {j} commanded further beyond its limit");
+        if command.scale == 0.0 {
+            driven_out += 1;
+        }
+    }
+    assert!(driven_out > 0, "some of these twists need the joint to go further out, and are stopped");
+}

@@ -216,3 +216,14 @@ fn a_push_in_the_object_frame_is_mapped_into_the_fingertip_frame() {
     assert!((push.point_in_fingertip - Point3::new(0.01, 0.12, 0.0)).norm() < 1e-12);
     assert!((push.direction_in_fingertip - inhand::nalgebra::Vector2::new(0.0, 1.0)).norm() < 1e-6);
 }
+
+#[test]
+fn a_push_whose_path_leaves_the_workspace_is_unreachable_at_the_push_step() {
+    let push = PushCommand::translation(side_point(), forward(), 0.8).expect("push");
+    let mut robot = robot_with_plane(side_point(), forward(), 0.0);
+    let report = execute_push(&mut robot, &RobotConfig::default(), &push).expect("checked");
+    let PushReport::Unreachable { step, outcome } = report else { panic!("expected unreachable, got {report:?}") };
+    assert_eq!(step, PushStep::Push);
+    assert!(matches!(outcome, StepOutcome::JointLimit { .. } | StepOutcome::Timeout { .. }), "{outcome:?}");
+    assert_eq!(robot.steps, 0);
+}
