@@ -1,6 +1,7 @@
-//! All integration tests in one binary (each test binary links the whole stack).
+//! All integration tests in one binary (each test binary links the whole stack), a module per area.
 
 mod cli;
+mod control;
 mod planner;
 mod sim;
 mod support;
