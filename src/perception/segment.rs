@@ -1,0 +1,206 @@
+//! Segmentation: keep the object only (section V's pipeline). The table is removed by a RANSAC
+//! plane fit refined by least squares, the robot's own grippers by their known geometry at the
+//! current poses (as `realtime_urdf_filter` does in the paper: every point within a margin of a
+//! link's shape is dropped), and the rest is cropped to a region around the grasp.
+
+use crate::cloud::PointCloud;
+use crate::geometry::Pose;
+use crate::{Error, Result};
+use nalgebra::{Point3, Vector3};
+use parry3d_f64::bounding_volume::BoundingVolume;
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::{Cuboid, SharedShape};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A plane nᵀx = offset with unit normal n.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plane {
+    /// Unit normal.
+    pub normal: Vector3<f64>,
+    /// nᵀx of the plane's points, metres.
+    pub offset: f64,
+}
+
+impl Plane {
+    /// Signed distance of a point, metres (positive on the normal's side).
+    pub fn signed_distance(&self, point: &Point3<f64>) -> f64 {
+        self.normal.dot(&point.coords) - self.offset
+    }
+}
+
+/// Parameters of the table fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlaneFit {
+    /// Inlier distance, metres.
+    pub threshold_m: f64,
+    /// RANSAC hypotheses.
+    pub iterations: usize,
+    /// RNG seed (the fit is deterministic).
+    pub seed: u64,
+    /// The table's upward direction, when known: hypotheses tilted from it by more than
+    /// `max_tilt_rad` are rejected (so an object's large face is not taken for the table), the
+    /// fitted normal points along it, and [`segment_object`] also drops what is under the table.
+    pub up: Option<Vector3<f64>>,
+    /// Largest tilt of the plane's normal from `up`, radians.
+    pub max_tilt_rad: f64,
+}
+
+impl Default for PlaneFit {
+    fn default() -> Self {
+        Self { threshold_m: 0.01, iterations: 200, seed: 0, up: None, max_tilt_rad: 0.35 }
+    }
+}
+
+/// The dominant plane of the cloud (RANSAC on three-point hypotheses, then a least-squares refit
+/// on the inliers) and the number of its inliers; `None` when no plane has three inliers.
+pub fn fit_plane(cloud: &PointCloud, fit: &PlaneFit) -> Option<(Plane, usize)> {
+    let points = cloud.points();
+    if points.len() < 3 {
+        return None;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(fit.seed);
+    let count_inliers = |plane: &Plane| points.iter().filter(|p| plane.signed_distance(p).abs() <= fit.threshold_m).count();
+    let mut best: Option<(Plane, usize)> = None;
+    for _ in 0..fit.iterations {
+        let pick = |rng: &mut ChaCha8Rng| points[rng.random_range(0..points.len())];
+        let (a, b, c) = (pick(&mut rng), pick(&mut rng), pick(&mut rng));
+        let Some(mut normal) = (b - a).cross(&(c - a)).try_normalize(1e-12) else { continue };
+        if let Some(up) = fit.up.and_then(|u| u.try_normalize(1e-12)) {
+            if normal.dot(&up) < 0.0 {
+                normal = -normal;
+            }
+            if normal.dot(&up) < fit.max_tilt_rad.cos() {
+                continue;
+            }
+        }
+        let plane = Plane { normal, offset: normal.dot(&a.coords) };
+        let inliers = count_inliers(&plane);
+        if best.is_none_or(|(_, n)| inliers > n) {
+            best = Some((plane, inliers));
+        }
+    }
+    let (plane, _) = best?;
+    let inliers: Vec<Point3<f64>> =
+        points.iter().filter(|p| plane.signed_distance(p).abs() <= fit.threshold_m).copied().collect();
+    let refined = least_squares_plane(&inliers).unwrap_or(plane);
+    // Keep the RANSAC orientation (along `up` when given) so "above the table" stays meaningful.
+    let refined = if refined.normal.dot(&plane.normal) < 0.0 {
+        Plane { normal: -refined.normal, offset: -refined.offset }
+    } else {
+        refined
+    };
+    let n = count_inliers(&refined);
+    (n >= 3).then_some((refined, n))
+}
+
+/// The least-squares plane of the points (normal = the covariance's smallest eigenvector).
+fn least_squares_plane(points: &[Point3<f64>]) -> Option<Plane> {
+    if points.len() < 3 {
+        return None;
+    }
+    let mean = points.iter().map(|p| p.coords).sum::<Vector3<f64>>() / points.len() as f64;
+    let covariance = points.iter().fold(nalgebra::Matrix3::zeros(), |acc, p| {
+        let d = p.coords - mean;
+        acc + d * d.transpose()
+    });
+    let eigen = covariance.symmetric_eigen();
+    let normal = eigen.eigenvectors.column(eigen.eigenvalues.imin()).into_owned().try_normalize(1e-12)?;
+    Some(Plane { normal, offset: normal.dot(&mean) })
+}
+
+/// The cloud without the points within `threshold_m` of the plane, or on its far side when
+/// `keep_side` is given (+1: keep the normal's side, −1: the other). `None` when nothing is left.
+pub fn remove_plane(cloud: &PointCloud, plane: &Plane, threshold_m: f64, keep_side: Option<f64>) -> Option<PointCloud> {
+    cloud.filtered(|_, p| {
+        let d = plane.signed_distance(p);
+        d.abs() > threshold_m && keep_side.is_none_or(|side| d * side > 0.0)
+    })
+}
+
+/// One of the robot's bodies at its current pose (from forward kinematics), in the cloud's frame.
+#[derive(Debug, Clone)]
+pub struct RobotBody {
+    /// The body's collision shape, in its own frame.
+    pub shape: SharedShape,
+    /// The body's frame in the cloud's frame.
+    pub pose: Pose,
+}
+
+/// The cloud without the points within `margin_m` of any of the robot's bodies (the
+/// self-filter of the paper's `realtime_urdf_filter`). `None` when nothing is left.
+pub fn remove_robot(cloud: &PointCloud, bodies: &[RobotBody], margin_m: f64) -> Option<PointCloud> {
+    let boxes: Vec<_> = bodies.iter().map(|b| b.shape.compute_aabb(&b.pose).loosened(margin_m.max(0.0))).collect();
+    cloud.filtered(|_, p| {
+        !bodies.iter().zip(&boxes).any(|(body, aabb)| {
+            aabb.contains_local_point(p) && body.shape.distance_to_point(&body.pose, p, true) <= margin_m
+        })
+    })
+}
+
+/// A region around the grasp that the object must lie in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CropRegion {
+    /// A ball.
+    Sphere {
+        /// Centre, the cloud's frame.
+        centre: Point3<f64>,
+        /// Radius, metres.
+        radius_m: f64,
+    },
+    /// An oriented box.
+    Box {
+        /// The box's centre frame in the cloud's frame.
+        pose: Pose,
+        /// Half extents, metres.
+        half_extents_m: Vector3<f64>,
+    },
+}
+
+/// The points inside the region; `None` when nothing is left.
+pub fn crop(cloud: &PointCloud, region: &CropRegion) -> Option<PointCloud> {
+    match region {
+        CropRegion::Sphere { centre, radius_m } => {
+            let r2 = radius_m * radius_m;
+            cloud.filtered(|_, p| (p - centre).norm_squared() <= r2)
+        }
+        CropRegion::Box { pose, half_extents_m } => {
+            let cuboid = Cuboid::new(*half_extents_m);
+            cloud.filtered(|_, p| cuboid.contains_point(pose, p))
+        }
+    }
+}
+
+/// The whole segmentation of section V, in the cloud's frame (the robot base frame, typically).
+#[derive(Debug, Clone, Default)]
+pub struct Segmentation {
+    /// Remove the dominant plane (the table) with this fit (see [`PlaneFit::up`]).
+    pub table: Option<PlaneFit>,
+    /// The robot's bodies at their current poses.
+    pub robot: Vec<RobotBody>,
+    /// Margin around the robot's bodies, metres.
+    pub robot_margin_m: f64,
+    /// Region around the grasp.
+    pub crop: Option<CropRegion>,
+}
+
+/// Applies the segmentation: table removal (on the whole view, where the table dominates), robot
+/// self-filter, crop. An error when nothing is left.
+pub fn segment_object(cloud: &PointCloud, segmentation: &Segmentation) -> Result<PointCloud> {
+    let empty = |stage: &str| Error::InvalidCloud(format!("segmentation left no point after {stage}"));
+    let mut current = cloud.clone();
+    if let Some(fit) = &segmentation.table
+        && let Some((plane, _)) = fit_plane(&current, fit)
+    {
+        let side = fit.up.map(|_| 1.0);
+        current = remove_plane(&current, &plane, fit.threshold_m, side).ok_or_else(|| empty("removing the table"))?;
+    }
+    if !segmentation.robot.is_empty() {
+        current = remove_robot(&current, &segmentation.robot, segmentation.robot_margin_m)
+            .ok_or_else(|| empty("removing the robot"))?;
+    }
+    if let Some(region) = &segmentation.crop {
+        current = crop(&current, region).ok_or_else(|| empty("cropping"))?;
+    }
+    Ok(current)
+}
