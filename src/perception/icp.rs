@@ -213,10 +213,8 @@ pub fn register(
     let inliers = sums[28] as usize;
     let inlier_ratio = inliers as f64 / points.len() as f64;
     let rmse = if inliers > 0 { (sums[27] / inliers as f64).sqrt() } else { 0.0 };
-    let centroid = centroid_of(points, &pose);
-    let span_m =
-        (points.iter().map(|p| (pose * p - centroid).norm_squared()).sum::<f64>() / points.len() as f64).sqrt();
-    let conditioning = conditioning_of(&sums, span_m.max(1e-6));
+    let span_m = span_of(points, &pose, &centroid_of(points, &pose));
+    let conditioning = conditioning_of(&sums, span_m);
     let status = if inliers < config.min_inliers || inlier_ratio < config.min_inlier_ratio {
         IcpStatus::InsufficientOverlap
     } else if conditioning < config.min_conditioning {
@@ -254,7 +252,7 @@ impl Stage<'_> {
         for iteration in 1..=config.max_iterations {
             let centroid = centroid_of(points, pose);
             let sums = self.linearise(points, pose, &centroid, &mut matches);
-            let Some(step) = solve(&sums) else {
+            let Some(step) = solve(&sums, span_of(points, pose, &centroid)) else {
                 return (sums, iteration, false);
             };
             let rotation = Vector3::new(step[0], step[1], step[2]);
@@ -333,17 +331,43 @@ fn hessian_of(sums: &Sums) -> Matrix6<f64> {
     h
 }
 
-/// The Gauss-Newton step δ = −H⁻¹ g, `None` when H is singular.
-fn solve(sums: &Sums) -> Option<Vector6<f64>> {
-    let h = hessian_of(sums);
-    let g = Vector6::from_column_slice(&sums[21..27]);
+/// Eigenvalues below this fraction of the largest are treated as unconstrained by [`solve`].
+const NULL_SPACE: f64 = 1e-6;
+
+/// The rotation block of H scaled by 1 / `span`, so rotations and translations compare.
+fn scaled_hessian(sums: &Sums, span: f64) -> Matrix6<f64> {
+    let mut h = hessian_of(sums);
+    for row in 0..6 {
+        for col in 0..6 {
+            let scale = if row < 3 { 1.0 / span } else { 1.0 } * if col < 3 { 1.0 / span } else { 1.0 };
+            h[(row, col)] *= scale;
+        }
+    }
+    h
+}
+
+/// The Gauss-Newton step δ = −H⁺ g, with the pseudo-inverse truncated to the constrained
+/// directions: a motion the geometry does not observe (a plane's in-plane slide) keeps the guess
+/// instead of taking a wild step. `None` with fewer than six correspondences.
+fn solve(sums: &Sums, span: f64) -> Option<Vector6<f64>> {
     if sums[28] < 6.0 {
         return None;
     }
-    // A tiny damping keeps exactly singular geometries (a plane) solvable; their status says so.
-    let damping = 1e-9 * h.trace().max(1e-12);
-    let cholesky = (h + Matrix6::identity() * damping).cholesky()?;
-    let step = -cholesky.solve(&g);
+    let unscale = Vector6::new(1.0 / span, 1.0 / span, 1.0 / span, 1.0, 1.0, 1.0);
+    let g = Vector6::from_column_slice(&sums[21..27]).component_mul(&unscale);
+    let eigen = scaled_hessian(sums, span).symmetric_eigen();
+    let largest = eigen.eigenvalues.max();
+    if !(largest > 0.0) {
+        return None;
+    }
+    let mut step_scaled = Vector6::zeros();
+    for (i, &lambda) in eigen.eigenvalues.iter().enumerate() {
+        if lambda > NULL_SPACE * largest {
+            let v = eigen.eigenvectors.column(i);
+            step_scaled -= v * (v.dot(&g) / lambda);
+        }
+    }
+    let step = step_scaled.component_mul(&unscale);
     step.iter().all(|v| v.is_finite()).then_some(step)
 }
 
@@ -352,16 +376,15 @@ fn conditioning_of(sums: &Sums, span: f64) -> f64 {
     if sums[28] < 6.0 {
         return 0.0;
     }
-    let mut h = hessian_of(sums);
-    for row in 0..6 {
-        for col in 0..6 {
-            let scale = if row < 3 { 1.0 / span } else { 1.0 } * if col < 3 { 1.0 / span } else { 1.0 };
-            h[(row, col)] *= scale;
-        }
-    }
-    let eigen = h.symmetric_eigen().eigenvalues;
+    let eigen = scaled_hessian(sums, span).symmetric_eigen().eigenvalues;
     let max = eigen.max();
     if max <= 0.0 { 0.0 } else { (eigen.min() / max).max(0.0) }
+}
+
+/// RMS distance of the moved points from `centroid`, metres (at least a micrometre).
+fn span_of(points: &[Point3<f64>], pose: &Pose, centroid: &Point3<f64>) -> f64 {
+    let sum: f64 = points.iter().map(|p| (pose * p - centroid).norm_squared()).sum();
+    (sum / points.len() as f64).sqrt().max(1e-6)
 }
 
 fn centroid_of(points: &[Point3<f64>], pose: &Pose) -> Point3<f64> {

@@ -1,0 +1,9 @@
+//! Perception tests: depth I/O on a real frame, segmentation, ICP, fusion and the grasp estimate,
+//! on views rendered by a small ray-casting pinhole camera ([`render`]).
+
+mod depth_io;
+mod fusion;
+mod grasp;
+mod icp;
+mod render;
+mod segment;
