@@ -1,13 +1,24 @@
-//! Perception benchmarks: ICP on the peer benchmark's exported clouds (`INHAND_PEER_EXPORT` = the
-//! `--export-dir` of `../shared/tools/bench_peers.py`; skipped when unset), and on self-generated
-//! data: back-projection and filtering of one 512×424 frame, registration, and fusion of one frame.
-//! `tools/bench_icp_peers.sh` runs this next to the peers and prints the side-by-side table.
+//! Perception benchmarks.
+//!
+//! - `icp_peer_export/*`: our ICP on exactly the clouds of the peer benchmark
+//!   (`../shared/tools/bench_peers.py --shape depthview --trans-m 0.01 --export-dir DIR`), with
+//!   `INHAND_PEER_EXPORT=DIR` (skipped when unset); prints a `RESULT` line with the final error.
+//!   `tools/bench_icp_peers.sh` runs it next to the peers and prints the side-by-side table.
+//! - Self-generated data (a 512×424 Kinect v2 frame of the procedural hammer at 0.6 m in front of
+//!   a wall at 1 m): back-projection and filtering of the frame, nearest-neighbour queries of
+//!   [`VoxelIndex`] against the hashed [`SpatialGrid`], ICP of the view against a 50,000-point
+//!   model, and fusion (insert + normals) of one view.
 
-use criterion::{criterion_group, criterion_main, Criterion};
-use inhand::cloud::PointCloud;
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use inhand::cloud::{estimate_normals, MeshSampling, PointCloud, SpatialGrid};
 use inhand::geometry::Pose;
-use inhand::nalgebra::{Matrix3, Matrix4, Point3, Rotation3, Translation3, UnitQuaternion};
-use inhand::perception::{register, IcpConfig, IcpTarget, IcpTargetConfig};
+use inhand::nalgebra::{Matrix3, Matrix4, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use inhand::parry3d::query::{Ray, RayCast};
+use inhand::perception::{
+    back_project, estimate_view_normals, filter_depth, register, CameraIntrinsics, DepthFilter, DepthFrame, FusedModel, FusionConfig,
+    IcpConfig, IcpTarget, IcpTargetConfig, VoxelIndex,
+};
+use inhand::sim::{ObjectModel, ProceduralShape};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
@@ -48,6 +59,10 @@ fn pose_error(estimate: &Pose, truth: &Pose) -> (f64, f64) {
     (e.rotation.angle().to_degrees(), e.translation.vector.norm() * 1000.0)
 }
 
+fn pool(threads: usize) -> Option<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok()
+}
+
 fn bench_peer_export(c: &mut Criterion) {
     let Some(dir) = std::env::var_os("INHAND_PEER_EXPORT").map(PathBuf::from) else {
         eprintln!("INHAND_PEER_EXPORT not set: skipping the peer-export ICP benchmark");
@@ -67,7 +82,7 @@ fn bench_peer_export(c: &mut Criterion) {
     };
     let config = IcpConfig::default();
     for threads in [1usize, 2] {
-        let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(threads).build() else { continue };
+        let Some(pool) = pool(threads) else { continue };
         let run = || register(&scene.source, &target, &Pose::identity(), &config);
         if let Ok(result) = pool.install(run) {
             let (rot, trans) = pose_error(&result.target_from_source, &scene.truth_target_from_source);
@@ -88,9 +103,97 @@ fn bench_peer_export(c: &mut Criterion) {
     }
 }
 
+/// The self-generated scene: a Kinect v2 frame of the procedural hammer and its 50k-point model.
+struct OwnScene {
+    frame: DepthFrame,
+    view: PointCloud,
+    object_from_camera: Pose,
+    model: PointCloud,
+}
+
+fn own_scene() -> Option<OwnScene> {
+    let intrinsics = CameraIntrinsics::kinect_v2();
+    let object = ObjectModel::procedural(ProceduralShape::Hammer);
+    let object_in_camera = Translation3::new(0.0, 0.0, 0.6)
+        * UnitQuaternion::from_scaled_axis(Vector3::new(1.0, 0.3, 0.2).normalize() * (-60f64).to_radians());
+    let (w, h) = (intrinsics.width as usize, intrinsics.height as usize);
+    let mut depth = vec![1000u16; w * h];
+    let mut mask = vec![false; w * h];
+    for v in 0..h {
+        for u in 0..w {
+            let direction = Vector3::new((u as f64 - intrinsics.cx) / intrinsics.fx, (v as f64 - intrinsics.cy) / intrinsics.fy, 1.0);
+            if let Some(z) = object.mesh().cast_ray(&object_in_camera, &Ray::new(Point3::origin(), direction), 1.0, true) {
+                depth[v * w + u] = (z * 1000.0).round() as u16;
+                mask[v * w + u] = true;
+            }
+        }
+    }
+    let frame = DepthFrame::new(depth, intrinsics, Pose::identity(), 0.0).ok()?;
+    let view = back_project(&frame, &frame.depth, Some(&mask)).ok()??;
+    let model = object.surface_cloud(&MeshSampling { spacing: 0.0005, max_points: 50_000, seed: 3 }).ok()?;
+    Some(OwnScene { frame, view, object_from_camera: object_in_camera.inverse(), model })
+}
+
+fn bench_own(c: &mut Criterion) {
+    let Some(scene) = own_scene() else {
+        eprintln!("could not build the self-generated scene");
+        return;
+    };
+    let filter = DepthFilter::default();
+    c.bench_function("depth/filter_and_back_project_512x424", |b| {
+        b.iter(|| {
+            let depth = filter_depth(&scene.frame, &filter).ok()?;
+            black_box(back_project(&scene.frame, &depth, None).ok()?)
+        })
+    });
+
+    let Some(pool) = pool(1) else { return };
+    let Ok(target) = IcpTarget::new(&scene.model, &IcpTargetConfig::default()) else { return };
+    let guess = Translation3::new(0.007, -0.007, 0.0035)
+        * UnitQuaternion::from_scaled_axis(Vector3::new(1.0, 2.0, 3.0).normalize() * 5f64.to_radians())
+        * scene.object_from_camera;
+    let config = IcpConfig::default();
+    if let Ok(result) = register(&scene.view, &target, &guess, &config) {
+        let (rot, trans) = pose_error(&result.target_from_source, &scene.object_from_camera);
+        println!("RESULT own_hammer_view src={} status={:?} rot_err_deg={rot:.4} trans_err_mm={trans:.3}", scene.view.len(), result.status);
+    }
+    c.bench_function("icp/own_hammer_view_vs_50k/threads_1", |b| {
+        b.iter(|| pool.install(|| black_box(register(&scene.view, &target, &guess, &config))))
+    });
+
+    // Nearest neighbour within 6 mm of every view point (aligned): dense index vs hashed grid.
+    let queries: Vec<Point3<f64>> = scene.view.points().iter().map(|p| scene.object_from_camera * p).collect();
+    let normals = estimate_normals(&scene.model, 20, 0.01, None);
+    if let Ok(index) = VoxelIndex::new(scene.model.points(), &normals, 0.004) {
+        c.bench_function("nn/voxel_index_6mm", |b| {
+            b.iter(|| queries.iter().filter_map(|q| index.nearest_within(q, 0.006, u32::MAX)).count())
+        });
+    }
+    let grid = SpatialGrid::new(scene.model.points(), 0.006);
+    c.bench_function("nn/spatial_grid_6mm", |b| {
+        b.iter(|| queries.iter().filter_map(|q| grid.nearest_within(q, 0.006)).count())
+    });
+
+    c.bench_function("fusion/view_normals_6mm/threads_1", |b| {
+        b.iter(|| pool.install(|| black_box(estimate_view_normals(&scene.view, 0.006, Point3::origin()))))
+    });
+    let Ok(empty) = FusedModel::new(FusionConfig::default()) else { return };
+    let mut seeded = empty.clone();
+    if seeded.integrate_view(&scene.view, &scene.object_from_camera).is_err() {
+        return;
+    }
+    c.bench_function("fusion/integrate_view_with_normals/threads_1", |b| {
+        b.iter_batched(
+            || seeded.clone(),
+            |mut model| pool.install(|| black_box(model.integrate_view(&scene.view, &scene.object_from_camera).is_ok())),
+            BatchSize::LargeInput,
+        )
+    });
+}
+
 criterion_group! {
     name = benches;
-    config = Criterion::default().sample_size(30);
-    targets = bench_peer_export
+    config = Criterion::default().sample_size(20);
+    targets = bench_peer_export, bench_own
 }
 criterion_main!(benches);

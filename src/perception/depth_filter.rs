@@ -3,7 +3,8 @@
 //! y = (v − cy)·z/fy, in the camera's optical frame (x right, y down, z forward, metres).
 
 use super::DepthFrame;
-use crate::cloud::{estimate_normals, PointCloud};
+use super::view_normals::estimate_view_normals;
+use crate::cloud::PointCloud;
 use crate::{Error, Result};
 use nalgebra::Point3;
 use opencv::core::{Mat, MatTraitConstManual, Point, Scalar, BORDER_DEFAULT, BORDER_REPLICATE};
@@ -174,6 +175,6 @@ pub fn depth_view_cloud(
     let depth = filter_depth(frame, filter)?;
     let cloud = back_project(frame, &depth, mask)?
         .ok_or_else(|| Error::InvalidCloud("no valid depth reading inside the mask".into()))?;
-    let normals = estimate_normals(&cloud, 16, normal_radius_m, Some(Point3::origin()));
+    let normals = estimate_view_normals(&cloud, normal_radius_m, Point3::origin());
     cloud.with_normals(normals)
 }

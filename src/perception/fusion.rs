@@ -6,7 +6,8 @@
 //! are refused (and counted in the [`FusionReport`]); voxels already in the map keep being refined.
 //! The model therefore never forgets what it has seen, and the caller learns when it stops growing.
 
-use crate::cloud::{estimate_normals, PointCloud};
+use super::view_normals::estimate_view_normals;
+use crate::cloud::PointCloud;
 use crate::geometry::Pose;
 use crate::{Error, Result};
 use nalgebra::{Point3, Vector3};
@@ -25,7 +26,7 @@ pub struct FusionConfig {
 
 impl Default for FusionConfig {
     fn default() -> Self {
-        Self { voxel_m: 0.002, max_voxels: 500_000, normal_radius_m: 0.01 }
+        Self { voxel_m: 0.002, max_voxels: 500_000, normal_radius_m: 0.006 }
     }
 }
 
@@ -110,7 +111,7 @@ impl FusedModel {
         let view = match view_camera.normals() {
             Some(_) => view_camera.clone(),
             None => {
-                let normals = estimate_normals(view_camera, 16, self.config.normal_radius_m, Some(Point3::origin()));
+                let normals = estimate_view_normals(view_camera, self.config.normal_radius_m, Point3::origin());
                 view_camera.clone().with_normals(normals)?
             }
         };

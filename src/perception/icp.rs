@@ -281,12 +281,12 @@ impl Stage<'_> {
                 let mut s = [0.0; 29];
                 for (p, previous) in chunk.iter().zip(chunk_matches.iter_mut()) {
                     let moved = pose * p;
-                    let Some((slot, _)) = self.index.nearest_within(&moved, self.radius, *previous) else {
+                    let found = self.index.nearest_within(&moved, self.radius, *previous);
+                    let Some((slot, hit)) = found.and_then(|(slot, _)| Some((slot, self.index.point(slot)?))) else {
                         *previous = u32::MAX;
                         continue;
                     };
                     *previous = slot;
-                    let hit = self.index.point(slot);
                     let n = hit.normal;
                     let r = n.dot(&(moved - hit.point));
                     let a = (moved - centroid).cross(&n);

@@ -8,6 +8,7 @@ mod fusion;
 mod grasp;
 mod icp;
 mod segment;
+mod view_normals;
 mod voxel_index;
 
 pub use camera::{parse_camera_json, read_camera_json, CameraConfig};
@@ -18,4 +19,5 @@ pub use fusion::{FusedModel, FusionConfig, FusionReport};
 pub use grasp::{estimate_grasp, planar_grasp, GraspEstimate};
 pub use icp::{register, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig};
 pub use segment::{crop, fit_plane, remove_plane, remove_robot, segment_object, CropRegion, Plane, PlaneFit, RobotBody, Segmentation};
-pub use voxel_index::VoxelIndex;
+pub use view_normals::estimate_view_normals;
+pub use voxel_index::{IndexedPoint, VoxelIndex};

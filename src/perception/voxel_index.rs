@@ -17,9 +17,11 @@ const MAX_CELLS: usize = 1 << 23;
 
 /// One indexed target point with its unit normal, stored in cell order.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct IndexedPoint {
-    pub(crate) point: Point3<f64>,
-    pub(crate) normal: Vector3<f64>,
+pub struct IndexedPoint {
+    /// The point, the index's frame.
+    pub point: Point3<f64>,
+    /// Its unit normal.
+    pub normal: Vector3<f64>,
 }
 
 /// Dense voxel index over points with normals (see the module docs).
@@ -84,6 +86,38 @@ impl VoxelIndex {
         Ok(Self { origin: lo, cell_size, dims, starts, points: sorted })
     }
 
+    /// Indexes points without normals (for neighbourhood queries only; normals read as zero).
+    pub fn from_points(points: &[Point3<f64>], cell_size: f64) -> Result<Self> {
+        Self::new(points, &vec![Vector3::zeros(); points.len()], cell_size)
+    }
+
+    /// Calls `visit(point, squared_distance)` for every indexed point within `radius` of `query`.
+    pub fn for_each_within(&self, query: &Point3<f64>, radius: f64, mut visit: impl FnMut(&Point3<f64>, f64)) {
+        let h = self.cell_size;
+        let r2 = radius * radius;
+        let local = query - self.origin;
+        let lo = [local.x, local.y, local.z].map(|c| ((c - radius) / h).floor() as i64);
+        let hi = [local.x, local.y, local.z].map(|c| ((c + radius) / h).floor() as i64);
+        let range = |a: usize| lo[a].max(0)..=hi[a].min(self.dims[a] as i64 - 1);
+        for z in range(2) {
+            for y in range(1) {
+                let row = (z as usize * self.dims[1] + y as usize) * self.dims[0];
+                let xs = range(0);
+                if xs.is_empty() {
+                    continue;
+                }
+                // The cells of one row are contiguous: one slice of points.
+                let (s, e) = (self.starts[row + *xs.start() as usize], self.starts[row + *xs.end() as usize + 1]);
+                for indexed in &self.points[s as usize..e as usize] {
+                    let d2 = (indexed.point - query).norm_squared();
+                    if d2 <= r2 {
+                        visit(&indexed.point, d2);
+                    }
+                }
+            }
+        }
+    }
+
     /// The cell side actually used, metres.
     pub fn cell_size(&self) -> f64 {
         self.cell_size
@@ -99,15 +133,15 @@ impl VoxelIndex {
         false
     }
 
-    /// The indexed point at a slot returned by [`Self::nearest_within`].
-    pub(crate) fn point(&self, slot: u32) -> &IndexedPoint {
-        &self.points[slot as usize]
+    /// The indexed point at a slot returned by [`Self::nearest_within`] (`None` for any other).
+    pub fn point(&self, slot: u32) -> Option<&IndexedPoint> {
+        self.points.get(slot as usize)
     }
 
     /// The nearest indexed point within `radius` of `query`: its slot and the squared distance.
     /// `hint` (a slot, or `u32::MAX` for none) is a warm start, typically the previous
     /// iteration's match: its distance bounds the search from the start, pruning most cells.
-    pub(crate) fn nearest_within(&self, query: &Point3<f64>, radius: f64, hint: u32) -> Option<(u32, f64)> {
+    pub fn nearest_within(&self, query: &Point3<f64>, radius: f64, hint: u32) -> Option<(u32, f64)> {
         let h = self.cell_size;
         let local = query - self.origin;
         let fractional = [local.x / h, local.y / h, local.z / h];
@@ -217,6 +251,10 @@ mod tests {
             assert_eq!(found, brute, "query {q} radius {radius}");
             let hinted = index.nearest_within(&q, radius, 7).map(|(_, d2)| d2);
             assert_eq!(hinted, brute, "hinted query {q} radius {radius}");
+            let within = points.iter().filter(|p| (*p - q).norm_squared() <= radius * radius).count();
+            let mut visited = 0;
+            index.for_each_within(&q, radius, |_, _| visited += 1);
+            assert_eq!(visited, within, "range query {q} radius {radius}");
         }
     }
 }
