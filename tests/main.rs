@@ -2,6 +2,7 @@
 
 mod cli;
 mod control;
+mod perception;
 mod planner;
 mod sim;
 mod support;
