@@ -19,6 +19,7 @@ pub mod error;
 pub mod geometry;
 pub mod perception;
 pub mod planner;
+pub mod record;
 pub mod scenario;
 pub mod sim;
 

@@ -1,0 +1,100 @@
+//! Recording a session: every step streamed to Rerun (`.rrd`) for looking, and the raw data to
+//! MCAP (`.mcap`) for replaying through perception and planning again.
+//!
+//! The session calls one [`Recorder`] (usually a [`Recorders`] fan-out of both files); every
+//! recorder gets the same events, in time order:
+//!
+//! 1. [`Recorder::start`] once, with the scenario and parameters ([`SessionInfo`]);
+//! 2. [`Recorder::robot_state`] whenever the arms move (joint positions, finger openings, and
+//!    the fingertip and pusher poses the session derived from them by forward kinematics);
+//! 3. [`Recorder::depth_frame`] for every frame observed, raw as the camera gave it;
+//! 4. [`Recorder::object_model`] after every fusion (the model in the object frame, and where the
+//!    estimate puts the object in the world);
+//! 5. [`Recorder::step`] once per cycle of the loop, with its decisions ([`StepRecord`]);
+//! 6. [`Recorder::finish`] once, on every exit path, with the outcome ([`SessionOutcome`]); after
+//!    it the file is complete.
+
+mod events;
+
+pub use events::{
+    EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PoseRecord, PushRecord, RobotState,
+    SessionInfo, SessionOutcome, StepRecord, Verdict,
+};
+
+use crate::cloud::PointCloud;
+use crate::geometry::Pose;
+use crate::perception::DepthFrame;
+use crate::Result;
+
+/// A sink for a session's events (see the module documentation for their order).
+pub trait Recorder {
+    /// The session starts.
+    fn start(&mut self, info: &SessionInfo) -> Result<()>;
+    /// The arms' state at `state.time`.
+    fn robot_state(&mut self, state: &RobotState) -> Result<()>;
+    /// A depth frame observed during cycle `step` (raw, before any filtering).
+    fn depth_frame(&mut self, step: usize, frame: &DepthFrame) -> Result<()>;
+    /// The fused object model (object frame) after cycle `step`'s observation, and the
+    /// estimated object pose in the world at `time`.
+    fn object_model(&mut self, step: usize, time: f64, model_object: &PointCloud, object_in_world: &Pose) -> Result<()>;
+    /// The decisions of one cycle.
+    fn step(&mut self, record: &StepRecord) -> Result<()>;
+    /// The session ended (also after an error); flush and close.
+    fn finish(&mut self, outcome: &SessionOutcome) -> Result<()>;
+}
+
+/// Several recorders fed the same events (the `.rrd` and the `.mcap` of one session).
+#[derive(Default)]
+pub struct Recorders {
+    sinks: Vec<Box<dyn Recorder>>,
+}
+
+impl std::fmt::Debug for Recorders {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Recorders({})", self.sinks.len())
+    }
+}
+
+impl Recorders {
+    /// No recorder: events are dropped.
+    pub fn none() -> Self {
+        Self::default()
+    }
+
+    /// Adds a recorder.
+    pub fn push(&mut self, recorder: Box<dyn Recorder>) {
+        self.sinks.push(recorder);
+    }
+
+    fn each(&mut self, mut event: impl FnMut(&mut dyn Recorder) -> Result<()>) -> Result<()> {
+        let mut first_error = None;
+        for sink in &mut self.sinks {
+            if let Err(e) = event(sink.as_mut()) {
+                first_error.get_or_insert(e);
+            }
+        }
+        first_error.map_or(Ok(()), Err)
+    }
+}
+
+impl Recorder for Recorders {
+    fn start(&mut self, info: &SessionInfo) -> Result<()> {
+        self.each(|r| r.start(info))
+    }
+    fn robot_state(&mut self, state: &RobotState) -> Result<()> {
+        self.each(|r| r.robot_state(state))
+    }
+    fn depth_frame(&mut self, step: usize, frame: &DepthFrame) -> Result<()> {
+        self.each(|r| r.depth_frame(step, frame))
+    }
+    fn object_model(&mut self, step: usize, time: f64, model_object: &PointCloud, object_in_world: &Pose) -> Result<()> {
+        self.each(|r| r.object_model(step, time, model_object, object_in_world))
+    }
+    fn step(&mut self, record: &StepRecord) -> Result<()> {
+        self.each(|r| r.step(record))
+    }
+    /// Finishes every recorder, even when an earlier one fails.
+    fn finish(&mut self, outcome: &SessionOutcome) -> Result<()> {
+        self.each(|r| r.finish(outcome))
+    }
+}
