@@ -46,7 +46,7 @@ fn bench_planner(c: &mut Criterion) {
     let mut group = c.benchmark_group("in_hand_path");
     group.sample_size(20);
     for (name, cloud, coverage) in [("full_mesh", &full, Coverage::Full), ("partial_view", &partial, Coverage::Partial)] {
-        let request = PlanRequest { cloud, coverage, initial, goal };
+        let request = PlanRequest { cloud, coverage, initial, goal, avoid: &[] };
         in_hand_path(&request, &config).expect("the hammer task plans");
         group.bench_function(format!("plan/{name}/{}pts", cloud.len()), |b| {
             b.iter(|| in_hand_path(black_box(&request), &config))

@@ -38,6 +38,9 @@ pub enum Error {
     /// A parameter outside its meaningful range.
     #[error("invalid configuration: {0}")]
     InvalidConfig(String),
+    /// The user interrupted the command (Ctrl-C); recordings were finalised.
+    #[error("interrupted (Ctrl-C); the recordings written so far are complete")]
+    Interrupted,
     /// The planner found no plan: a clean negative verdict, not a failure of the program.
     #[error("no plan: {0}")]
     Infeasible(#[from] Infeasible),

@@ -21,6 +21,7 @@ pub mod perception;
 pub mod planner;
 pub mod record;
 pub mod scenario;
+pub mod session;
 pub mod sim;
 
 pub use error::{Error, Infeasible, Result};

@@ -5,6 +5,9 @@
 //! (`-v` for more), data to stdout; every JSON output carries `"schema_version": 1`.
 
 mod plan;
+mod progress;
+mod recordings;
+mod run;
 
 use clap::{Parser, Subcommand};
 
@@ -23,6 +26,8 @@ struct Cli {
 enum Command {
     /// Plan the pushes from c0 to cd for a scenario (Algorithm 3).
     Plan(plan::PlanArgs),
+    /// Run a closed-loop (or open-loop) session in simulation.
+    Run(run::RunArgs),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -36,8 +41,14 @@ pub fn main() -> i32 {
         }
     };
     init_logging(cli.verbose);
+    let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = interrupted.clone();
+    if let Err(e) = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst)) {
+        tracing::warn!("no Ctrl-C handler: {e}");
+    }
     let outcome = match cli.command {
         Command::Plan(args) => plan::run(&args),
+        Command::Run(args) => run::run(&args, interrupted),
     };
     match outcome {
         Ok(code) => code,

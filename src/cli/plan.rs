@@ -26,6 +26,7 @@ pub(super) fn run(args: &PlanArgs) -> Result<i32> {
         coverage: scenario.object.coverage,
         initial: scenario.grasp,
         goal: scenario.goal,
+        avoid: &[],
     };
     match in_hand_path(&request, &scenario.planner) {
         Ok(plan) => {

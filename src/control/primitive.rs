@@ -158,6 +158,10 @@ pub struct PushConfig {
     pub rotation_rate: f64,
     /// Retreat distance of step 4 (default 0.05 m).
     pub retreat_distance: f64,
+    /// Height above the push (along −z_F, away from the object on the fingertip's side) at
+    /// which the pusher travels to and from the approach pose, so that the transfer does not
+    /// sweep through the object (default 0.06 m).
+    pub transfer_clearance: f64,
     /// Proportional gain on the relative pose error (default 5 1/s).
     pub feedback_gain: f64,
     /// Position tolerance of "reached" (default 0.001 m).
@@ -180,6 +184,7 @@ impl Default for PushConfig {
             push_speed: 0.01,
             rotation_rate: 0.2,
             retreat_distance: 0.05,
+            transfer_clearance: 0.06,
             feedback_gain: 5.0,
             position_tolerance: 0.001,
             angle_tolerance: 0.01,
@@ -206,6 +211,7 @@ impl PushConfig {
             self.contact_overshoot,
             self.contact_tolerance,
             self.retreat_distance,
+            self.transfer_clearance,
             self.timeout_margin,
         ];
         if positive.iter().all(|v| v.is_finite() && *v > 0.0) && non_negative.iter().all(|v| v.is_finite() && *v >= 0.0)
@@ -358,12 +364,22 @@ pub(crate) fn run_sequence(
     let mut steps = Vec::with_capacity(4);
     let current = |robot: &dyn DualArm| ects.pusher_in_fingertip(&robot.joint_positions());
 
-    // 1) Approach pose; a contact that appears on the way is a collision: stop and move back.
+    // 1) Approach pose, by way of a pose above it (lifted along −z_F, away from the object); a
+    //    contact that appears on the way is a collision: stop and move back.
     let approach_pose = push.approach_pose(c.approach_distance);
-    let to_approach = RelativePath::transfer(current(robot), approach_pose, c.transfer_speed, c.transfer_angular_speed);
     let guard_transfer = mode == Mode::Execute && robot.contact(ects.pusher_arm()).is_none();
-    let (end, duration) = track(robot, ects, &to_approach, &Tracking { stop_on_contact: guard_transfer, ..tracking })?;
-    steps.push(report(PushStep::Approach, end, duration));
+    let mut approach_time = 0.0;
+    let mut end = TrackEnd::Reached;
+    for target in [lifted(&approach_pose, c.transfer_clearance), approach_pose] {
+        let path = RelativePath::transfer(current(robot), target, c.transfer_speed, c.transfer_angular_speed);
+        let (leg_end, duration) = track(robot, ects, &path, &Tracking { stop_on_contact: guard_transfer, ..tracking })?;
+        approach_time += duration;
+        end = leg_end;
+        if !matches!(end, TrackEnd::Reached) {
+            break;
+        }
+    }
+    steps.push(report(PushStep::Approach, end, approach_time));
     let collided = steps[0].outcome == StepOutcome::UnexpectedContact;
     if !steps[0].outcome.succeeded() && !collided {
         return Ok(steps);
@@ -456,9 +472,21 @@ fn retreat(
         here.rotation,
     );
     let retreat = RelativePath::transfer(here, retreat_pose, c.transfer_speed, c.transfer_angular_speed);
-    let (end, duration) = track(robot, ects, &retreat, tracking)?;
+    let (mut end, mut duration) = track(robot, ects, &retreat, tracking)?;
+    if matches!(end, TrackEnd::Reached) {
+        // Then up, clear of the object for the next transfer.
+        let up = RelativePath::transfer(retreat_pose, lifted(&retreat_pose, c.transfer_clearance), c.transfer_speed, c.transfer_angular_speed);
+        let (up_end, up_time) = track(robot, ects, &up, tracking)?;
+        (end, duration) = (up_end, duration + up_time);
+    }
     steps.push(report(PushStep::Retreat, end, duration));
     Ok(())
+}
+
+/// `pose` (of P in F) moved by `height` along −z_F, away from the object on the grasping
+/// fingertip's side.
+fn lifted(pose: &Pose, height: f64) -> Pose {
+    Pose::from_parts(Translation3::from(pose.translation.vector - Vector3::z() * height), pose.rotation)
 }
 
 fn report(step: PushStep, end: TrackEnd, duration: f64) -> StepReport {

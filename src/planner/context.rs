@@ -9,6 +9,9 @@ use crate::geometry::{angle_of, PlanarGrasp, SlidingPlane};
 use nalgebra::{Vector2, Vector3};
 use std::collections::BTreeSet;
 
+/// Radius around the current contact that the fingertip test leaves out, metres.
+const START_TOLERANCE: f64 = 0.004;
+
 /// A point of the footprint's border with the surface there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct BorderPoint {
@@ -36,6 +39,8 @@ pub struct PlanningContext<'a> {
     pub(super) pusher_side_plane: Option<Vector2<f64>>,
     /// Radius of the neighbourhood used to estimate a border's normal, metres.
     pub(super) normal_radius: f64,
+    /// Push points to stay away from, plane frame.
+    pub(super) avoid: Vec<Vector2<f64>>,
 }
 
 impl<'a> PlanningContext<'a> {
@@ -70,7 +75,19 @@ impl<'a> PlanningContext<'a> {
             .map(|s| plane.project_direction(&Vector3::from(s)))
             .and_then(|v| v.try_normalize(1e-6));
         let finger = FingerModel { length: config.finger_length, width: config.finger_width };
-        Self { cloud, plane, config, map, finger, border, normal_directions, pusher_side_plane, normal_radius }
+        Self { cloud, plane, config, map, finger, border, normal_directions, pusher_side_plane, normal_radius, avoid: Vec::new() }
+    }
+
+    /// The same context, refusing push points within [`super::AVOID_RADIUS`] of `points` (object
+    /// frame).
+    pub fn avoiding(mut self, points: &[nalgebra::Point3<f64>]) -> Self {
+        self.avoid = points.iter().map(|p| self.plane.project(p)).collect();
+        self
+    }
+
+    /// Whether a push point is allowed (not near an avoided one).
+    pub(super) fn allowed(&self, point: &Vector2<f64>) -> bool {
+        self.avoid.iter().all(|a| (a - point).norm() > super::AVOID_RADIUS)
     }
 
     /// Whether the fingertip can slide from `from` to `to` with the finger at `angle`: every
@@ -80,9 +97,13 @@ impl<'a> PlanningContext<'a> {
         self.segment_fingertip_admissible(from, to) && !self.body_collides_along(from, to, angle)
     }
 
-    /// The fingertip test along a segment.
+    /// The fingertip test along a segment. Samples within [`START_TOLERANCE`] of the start are
+    /// not tested: the fingertip is there already (an estimated contact may sit just past the
+    /// sliding area's mapped edge), and a step back onto the area must stay possible.
     pub fn segment_fingertip_admissible(&self, from: &Vector2<f64>, to: &Vector2<f64>) -> bool {
-        self.samples(from, to).all(|p| self.map.fingertip_admissible(&p))
+        self.samples(from, to)
+            .filter(|p| (p - from).norm() > START_TOLERANCE)
+            .all(|p| self.map.fingertip_admissible(&p))
     }
 
     /// The body test along a segment (every few cells and at the end).

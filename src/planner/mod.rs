@@ -74,7 +74,13 @@ pub struct PlanRequest<'a> {
     pub initial: ObjectGrasp,
     /// cd.
     pub goal: Goal,
+    /// Push points (object frame) not to plan within [`AVOID_RADIUS`] of: points the pusher could
+    /// not reach when the loop tried them.
+    pub avoid: &'a [Point3<f64>],
 }
+
+/// Radius around an avoided push point in which no push is planned, metres.
+pub const AVOID_RADIUS: f64 = 0.03;
 
 impl PlanRequest<'_> {
     fn validate(&self) -> Result<()> {

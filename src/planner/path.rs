@@ -47,7 +47,7 @@ pub fn in_hand_path(request: &PlanRequest<'_>, config: &PlannerConfig) -> Result
         GoalVisibility::NotVisible => settings.assumed_free = Some((goal_plane, config.delta)),
         GoalVisibility::OnSlidingArea => {}
     }
-    let context = PlanningContext::with_settings(cloud, plane, settings, config);
+    let context = PlanningContext::with_settings(cloud, plane, settings, config).avoiding(request.avoid);
     let goal = PlanarGrasp::new(goal_plane, request.goal.angle);
     let initial = PlanarGrasp::new(Vector2::zeros(), request.initial.angle);
     let tolerance = Tolerance::from_paper(config.delta, config.r_delta);

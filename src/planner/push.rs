@@ -68,7 +68,7 @@ impl PlanningContext<'_> {
         if n.dot(d) <= 0.0 || Self::misalignment(&n, d) > self.config.eta {
             return None;
         }
-        if !self.clear_of_gripper(grasp, &exit) || !self.approach_free(&exit, &-d) {
+        if !self.clear_of_gripper(grasp, &exit) || !self.approach_free(&exit, &-d) || !self.allowed(&exit) {
             return None;
         }
         Some(PushPoint {
@@ -108,6 +108,7 @@ impl PlanningContext<'_> {
                             && n.dot(&u) < 0.0
                             && Self::misalignment(n, &u) <= self.config.eta_rotation
                             && self.clear_of_gripper(grasp, q)
+                            && self.allowed(q)
                             && self.approach_free(q, &u);
                         if !valid {
                             continue;

@@ -115,7 +115,8 @@ impl MapSettings {
             resolution: config.grid_resolution,
             margin: config.finger_length + 0.02,
             coverage,
-            occlusion_radius: config.finger_width / 2.0 + config.grid_resolution,
+            // The finger hides a band of its width plus the robot filter's margins.
+            occlusion_radius: config.finger_width + 2.0 * config.grid_resolution,
             assumed_free: None,
         }
     }

@@ -228,3 +228,69 @@ pub struct SessionOutcome {
     /// How it ended.
     pub verdict: Verdict,
 }
+
+/// Re-expresses a plane-frame point, direction and angle of one sliding plane in another (a
+/// re-plan's plane sits at the estimated contact; records use the task's plane at p̃0).
+#[derive(Debug, Clone, Copy)]
+pub struct PlaneChange<'a> {
+    /// The plane the values are in.
+    pub from: &'a crate::geometry::SlidingPlane,
+    /// The plane to express them in.
+    pub to: &'a crate::geometry::SlidingPlane,
+}
+
+impl PlaneChange<'_> {
+    fn point(&self, p: &nalgebra::Vector2<f64>) -> [f64; 2] {
+        let q = self.to.project(&self.from.to_object(p, 0.0));
+        [q.x, q.y]
+    }
+    fn vector(&self, v: &nalgebra::Vector2<f64>) -> [f64; 2] {
+        let q = self.to.project_direction(&self.from.direction_to_object(v));
+        [q.x, q.y]
+    }
+    fn angle(&self, a: f64) -> f64 {
+        let v = self.to.project_direction(&self.from.direction_to_object(&crate::geometry::unit_at(a)));
+        crate::geometry::angle_of(&v)
+    }
+}
+
+impl PlannedPush {
+    /// A planner push in the recorded form (the `plan` command's JSON fields), 2-D values in
+    /// `planes.to`.
+    pub fn from_push(push: &crate::planner::Push, planes: PlaneChange<'_>) -> Self {
+        let (kind, rotation, translation) = match push.motion {
+            crate::planner::PushMotion::Rotation(r) => ("rotation", Some(r), None),
+            crate::planner::PushMotion::Translation(t) => ("translation", None, Some(planes.vector(&t))),
+        };
+        let p = push.point.point_object;
+        let u = push.direction_object(planes.from);
+        Self {
+            kind: kind.to_string(),
+            push_point: [p.x, p.y, p.z],
+            push_direction: [u.x, u.y, u.z],
+            rotation,
+            translation,
+            contact_before: planes.point(&push.before.contact),
+            angle_before: planes.angle(push.before.angle),
+        }
+    }
+}
+
+impl PlanRecord {
+    /// A plan in the recorded form, 2-D values in `report_plane`.
+    pub fn from_plan(plan: &crate::planner::Plan, report_plane: &crate::geometry::SlidingPlane) -> Self {
+        let planes = PlaneChange { from: &plan.plane, to: report_plane };
+        Self {
+            pushes: plan.pushes.iter().map(|p| PlannedPush::from_push(p, planes)).collect(),
+            final_contact: planes.point(&plan.final_grasp.contact),
+            final_angle: planes.angle(plan.final_grasp.angle),
+        }
+    }
+}
+
+impl GraspRecord {
+    /// A grasp in the recorded form.
+    pub fn new(grasp: &crate::geometry::PlanarGrasp, object_in_fingertip: &Pose) -> Self {
+        Self { contact: [grasp.contact.x, grasp.contact.y], angle: grasp.angle, object_in_fingertip: object_in_fingertip.into() }
+    }
+}

@@ -17,7 +17,7 @@
 mod events;
 
 pub use events::{
-    EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PoseRecord, PushRecord, RobotState,
+    EstimateRecord, GraspRecord, IcpRecord, PlaneChange, PlanRecord, PlannedPush, PoseRecord, PushRecord, RobotState,
     SessionInfo, SessionOutcome, StepRecord, Verdict,
 };
 

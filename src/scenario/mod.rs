@@ -44,6 +44,14 @@ pub struct Scenario {
     pub goal: Goal,
     /// Planner parameters (paper defaults unless given).
     pub planner: PlannerConfig,
+    /// The simulated camera (`[camera]`).
+    pub camera: crate::sim::CameraConfig,
+    /// The robot (`[robot]`).
+    pub robot: crate::control::RobotConfig,
+    /// The simulator's errors (`[sim]`).
+    pub sim: crate::sim::SimConfig,
+    /// The perception pipeline of a session (`[perception]`).
+    pub perception: crate::session::PerceptionConfig,
 }
 
 #[derive(Debug, Deserialize)]
@@ -55,6 +63,14 @@ struct ScenarioFile {
     goal: GoalTable,
     #[serde(default)]
     planner: PlannerConfig,
+    #[serde(default)]
+    camera: crate::sim::CameraConfig,
+    #[serde(default)]
+    robot: crate::control::RobotConfig,
+    #[serde(default)]
+    sim: crate::sim::SimConfig,
+    #[serde(default)]
+    perception: crate::session::PerceptionConfig,
 }
 
 #[derive(Debug, Deserialize)]
@@ -109,6 +125,8 @@ impl Scenario {
             return Err(invalid("[goal] values must be finite".into()));
         }
         file.planner.validate().map_err(|e| invalid(e.to_string()))?;
+        file.robot.validate().map_err(|e| invalid(e.to_string()))?;
+        file.sim.validate().map_err(|e| invalid(e.to_string()))?;
         Ok(Self {
             name: file.name,
             path: path.to_path_buf(),
@@ -116,6 +134,10 @@ impl Scenario {
             grasp: ObjectGrasp { contact, closing_axis, angle: file.grasp.angle },
             goal: Goal { contact: goal_contact, angle: file.goal.angle },
             planner: file.planner,
+            camera: file.camera,
+            robot: file.robot,
+            sim: file.sim,
+            perception: file.perception,
         })
     }
 }

@@ -17,21 +17,23 @@ use rand_distr::StandardNormal;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// The `[camera]` table. By default the camera hangs `height_above_target` above the grasp
-/// (the grasping fingertip's contact) looking straight down, as the Kinect above the robot in
-/// the paper, with the image's downward direction along `image_down` (−x of the world: towards
-/// the robot).
+/// The `[camera]` table. By default the camera sits above the robot's body and looks down at the
+/// grasp (the grasping fingertip's contact) from `eye_offset` — about 0.8 m away, tilted about
+/// 30° from the vertical towards the robot, like the Kinect mounted on top of the robot in the
+/// paper — with the image's downward direction along `image_down` (−x of the world: towards the
+/// robot). The tilt shows the sides of flat objects too; a camera looking straight down sees a
+/// box's top only, which leaves ICP blind to slides in the plane.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CameraConfig {
     /// Intrinsics; default Kinect v2 (512×424, f = 365 px, millimetres).
     pub intrinsics: CameraIntrinsics,
-    /// The camera's position in the world, metres; default `height_above_target` above the target.
+    /// The camera's position in the world, metres; default `target + eye_offset`.
     pub eye: Option<[f64; 3]>,
     /// The world point the optical axis goes through; default the grasp contact.
     pub target: Option<[f64; 3]>,
-    /// Height of the default eye above the target, metres.
-    pub height_above_target: f64,
+    /// The default eye relative to the target, world axes, metres.
+    pub eye_offset: [f64; 3],
     /// World direction that appears downwards in the image (must not be along the view).
     pub image_down: [f64; 3],
     /// The noise model.
@@ -44,7 +46,7 @@ impl Default for CameraConfig {
             intrinsics: CameraIntrinsics::kinect_v2(),
             eye: None,
             target: None,
-            height_above_target: 0.8,
+            eye_offset: [-0.35, -0.25, 0.68],
             image_down: [-1.0, 0.0, 0.0],
             noise: DepthNoise::default(),
         }
@@ -56,7 +58,7 @@ impl CameraConfig {
     /// contact is at `grasp_in_world`.
     pub fn camera_in_world(&self, grasp_in_world: &Point3<f64>) -> Result<Pose> {
         let target = self.target.map_or(*grasp_in_world, Point3::from);
-        let eye = self.eye.map_or(target + Vector3::z() * self.height_above_target, Point3::from);
+        let eye = self.eye.map_or(target + Vector3::from(self.eye_offset), Point3::from);
         let view = target - eye;
         let down = Vector3::from(self.image_down);
         let finite = view.iter().chain(down.iter()).all(|c| c.is_finite());
@@ -259,17 +261,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn camera_table_defaults_to_a_kinect_looking_down_from_0_8_m() {
+    fn camera_table_defaults_to_a_kinect_looking_down_at_the_grasp_from_above_the_robot() {
         let config: CameraConfig = toml::from_str("[noise]\nsigma_at_1m = 0.002").unwrap();
         assert_eq!(config.intrinsics, CameraIntrinsics::kinect_v2());
         assert_eq!(config.noise.sigma_at_1m, 0.002);
         assert_eq!(config.noise.grazing_limit_deg, DepthNoise::default().grazing_limit_deg);
-        assert!(toml::from_str::<CameraConfig>("heigth_above_target = 1.0").is_err());
+        assert!(toml::from_str::<CameraConfig>("eye_ofset = [0.0, 0.0, 1.0]").is_err());
         let grasp = Point3::new(0.4, 0.1, 0.3);
         let camera_in_world = config.camera_in_world(&grasp).unwrap();
-        assert!((camera_in_world.translation.vector - Vector3::new(0.4, 0.1, 1.1)).norm() < 1e-12);
-        // Optical z looks down, image y (down) is world −x.
-        assert!((camera_in_world.rotation * Vector3::z() + Vector3::z()).norm() < 1e-12);
-        assert!((camera_in_world.rotation * Vector3::y() + Vector3::x()).norm() < 1e-12);
+        let eye = grasp + Vector3::new(-0.35, -0.25, 0.68);
+        assert!((camera_in_world.translation.vector - eye.coords).norm() < 1e-12);
+        // The optical axis goes through the grasp, looking down at about 30° from the vertical.
+        let axis = camera_in_world.rotation * Vector3::z();
+        assert!((axis - (grasp - eye).normalize()).norm() < 1e-12);
+        let tilt = (-axis.z).acos().to_degrees();
+        assert!((25.0..35.0).contains(&tilt), "tilt {tilt}°");
+        // Image y (down) points towards the robot (world −x) as far as the view allows.
+        assert!((camera_in_world.rotation * Vector3::y()).x < -0.8);
     }
 }

@@ -21,7 +21,8 @@ use std::f64::consts::FRAC_PI_2;
 pub enum ProceduralShape {
     /// A cylindrical handle along x with a taller box head at +x (Fig. 6).
     Hammer,
-    /// A cylindrical body lying along x with a narrower neck and cap at +x (Fig. 8).
+    /// A cylindrical body (44 mm: the YuMi gripper opens to 50 mm) lying along x with a narrower
+    /// neck and cap at +x (Fig. 8).
     GlueBottle,
     /// A flat box (Fig. 10).
     PlugBox,
@@ -98,7 +99,7 @@ impl ProceduralShape {
                 Part::Box { pose: at([0.13, 0.0, 0.0]), half_extents: Vector3::new(0.02, 0.06, 0.025) },
             ],
             ProceduralShape::GlueBottle => vec![
-                Part::Cylinder { pose: along_x([0.0, 0.0, 0.0]), half_height: 0.06, radius: 0.03 },
+                Part::Cylinder { pose: along_x([0.0, 0.0, 0.0]), half_height: 0.06, radius: 0.022 },
                 Part::Cylinder { pose: along_x([0.0725, 0.0, 0.0]), half_height: 0.0175, radius: 0.014 },
                 Part::Cylinder { pose: along_x([0.0975, 0.0, 0.0]), half_height: 0.0125, radius: 0.009 },
             ],

@@ -9,7 +9,7 @@ use nalgebra::Vector2;
 
 fn plan(s: &Scenario) -> Plan {
     let cloud = s.object.cloud().unwrap();
-    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal };
+    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, avoid: &[] };
     in_hand_path(&request, &s.planner).unwrap()
 }
 

@@ -36,7 +36,7 @@ proptest! {
         let goal = Goal { contact: GoalContact::Contact(goal_object), angle: angle_d };
         let coverage = if partial { Coverage::Partial } else { Coverage::Full };
         let config = PlannerConfig::default();
-        let request = PlanRequest { cloud: &cloud, coverage, initial, goal };
+        let request = PlanRequest { cloud: &cloud, coverage, initial, goal, avoid: &[] };
         if let Ok(plan) = in_hand_path(&request, &config) {
             let sum_t: Vector2<f64> = plan.translations.iter().sum();
             let sum_r: f64 = plan.rotations.iter().sum();

@@ -22,7 +22,7 @@ fn top_grasp(x: f64, y: f64, top: f64, angle: f64) -> ObjectGrasp {
 }
 
 fn request(cloud: &PointCloud, coverage: Coverage, initial: ObjectGrasp, goal: Goal) -> PlanRequest<'_> {
-    PlanRequest { cloud, coverage, initial, goal }
+    PlanRequest { cloud, coverage, initial, goal, avoid: &[] }
 }
 
 fn offset_goal(x: f64, y: f64, angle: f64) -> Goal {

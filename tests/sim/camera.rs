@@ -33,7 +33,7 @@ fn free_top_point() -> Point3<f64> {
 fn box_top_at_a_known_distance_reads_the_analytic_depth_at_the_centre_pixel() {
     let world = world();
     let target = free_top_point();
-    let config = CameraConfig { target: Some(target.coords.into()), height_above_target: 0.8, ..CameraConfig::default() };
+    let config = CameraConfig { target: Some(target.coords.into()), eye_offset: [0.0, 0.0, 0.8], ..CameraConfig::default() };
     let exact = render(&world, &CameraConfig { noise: DepthNoise::none(), ..config.clone() }, 0);
     let noisy = render(&world, &config, 0);
     let (u, v, depth) = pixel_of(&exact, &target);
@@ -48,12 +48,17 @@ fn box_top_at_a_known_distance_reads_the_analytic_depth_at_the_centre_pixel() {
     assert_eq!(noisy.frame.intrinsics, inhand::perception::CameraIntrinsics::kinect_v2());
 }
 
+/// A camera 0.8 m straight above the grasp.
+fn looking_down() -> CameraConfig {
+    CameraConfig { eye_offset: [0.0, 0.0, 0.8], ..CameraConfig::default() }
+}
+
 #[test]
 fn grasping_finger_occludes_the_box_under_it() {
     let world = world();
-    let config = CameraConfig { noise: DepthNoise::none(), ..CameraConfig::default() };
+    let config = CameraConfig { noise: DepthNoise::none(), ..looking_down() };
     let frame = render(&world, &config, 0);
-    // The default camera looks straight down at the grasp contact, which the finger covers.
+    // The camera looks straight down at the grasp contact, which the finger covers.
     let contact_world = world.fingertip_in_world() * Point3::origin();
     let (u, v, box_depth) = pixel_of(&frame, &contact_world);
     assert_eq!(label_at(&frame, u, v), SurfaceLabel::GraspingGripper);
@@ -83,7 +88,7 @@ fn depth_discontinuities_at_the_box_outline_give_no_reading() {
 #[test]
 fn table_depth_noise_has_the_configured_sigma() {
     let world = world();
-    let frame = render(&world, &CameraConfig::default(), 3);
+    let frame = render(&world, &looking_down(), 3);
     let camera_height = frame.frame.camera_in_world.translation.z;
     let table_depth = camera_height - world.table_height();
     let residuals: Vec<f64> = (0..frame.labels.len())
@@ -133,7 +138,7 @@ fn noise_is_deterministic_per_seed_and_frame_index() {
 
 #[test]
 fn camera_looking_along_image_down_is_refused() {
-    let config = CameraConfig { image_down: [0.0, 0.0, 1.0], ..CameraConfig::default() };
+    let config = CameraConfig { image_down: [0.0, 0.0, 1.0], eye_offset: [0.0, 0.0, 0.8], ..CameraConfig::default() };
     assert!(DepthCamera::new(&config, &world()).is_err());
     let _: Pose = CameraConfig::default().camera_in_world(&Point3::origin()).unwrap();
 }

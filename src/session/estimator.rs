@@ -1,0 +1,241 @@
+//! The perception side of the loop: each observation's frames are filtered, segmented, registered
+//! to the fused object model by ICP from the expected object pose, fused into it, and turned into
+//! the grasp estimate c = <p, α> the planner starts from.
+
+use crate::cloud::PointCloud;
+use crate::geometry::{Pose, SlidingPlane};
+use crate::perception::{
+    depth_view_cloud, estimate_grasp, register, segment_object, CropRegion, DepthFilter, DepthFrame, FusedModel,
+    FusionConfig, GraspEstimate, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, PlaneFit, RobotBody,
+    Segmentation,
+};
+use crate::{Error, Result};
+use nalgebra::Vector3;
+use serde::Deserialize;
+
+/// Parameters of the perception pipeline (the scenario's optional `[perception]` table).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PerceptionConfig {
+    /// Depth filtering before back-projection.
+    #[serde(skip)]
+    pub depth_filter: DepthFilter,
+    /// Radius of the view normals, metres.
+    pub normal_radius_m: f64,
+    /// Table plane fit: inlier distance, metres.
+    pub table_threshold_m: f64,
+    /// Margin around the robot's bodies removed from views, metres.
+    pub robot_margin_m: f64,
+    /// Views are cropped to this radius around the grasping fingertip, metres.
+    pub crop_radius_m: f64,
+    /// ICP parameters.
+    #[serde(skip)]
+    pub icp: IcpConfig,
+    /// ICP model structure parameters.
+    #[serde(skip)]
+    pub icp_target: IcpTargetConfig,
+    /// Fusion parameters.
+    #[serde(skip)]
+    pub fusion: FusionConfig,
+    /// The expected push motion is scaled by each of these factors to make ICP's starting
+    /// guesses (slip makes the real motion differ from the planned one); the best converged
+    /// registration wins.
+    pub motion_hypotheses: Vec<f64>,
+    /// An estimate whose contact lies further than this from the model's surface means the
+    /// object left the grasp, metres.
+    pub lost_distance_m: f64,
+    /// What a simulated session re-plans on: the scenario's object model (`"model"`, default:
+    /// the object is known, perception says where it sits) or the fused view (`"perceived"`).
+    pub plan_on: PlanOn,
+}
+
+/// The `[perception] plan_on` choice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanOn {
+    /// The scenario's mesh or shape, sampled.
+    #[default]
+    Model,
+    /// The fused model of the frames seen so far.
+    Perceived,
+}
+
+impl Default for PerceptionConfig {
+    fn default() -> Self {
+        Self {
+            depth_filter: DepthFilter::default(),
+            normal_radius_m: 0.006,
+            table_threshold_m: 0.006,
+            robot_margin_m: 0.006,
+            crop_radius_m: 0.3,
+            icp: IcpConfig::default(),
+            icp_target: IcpTargetConfig::default(),
+            fusion: FusionConfig::default(),
+            motion_hypotheses: vec![1.0, 0.6, 1.4, 0.25, 1.8, 0.0],
+            lost_distance_m: 0.02,
+            plan_on: PlanOn::Model,
+        }
+    }
+}
+
+/// One estimate of the grasp.
+#[derive(Debug, Clone)]
+pub struct Estimate {
+    /// The grasp, its uncertainty and the object's pose in the fingertip frame.
+    pub grasp: GraspEstimate,
+    /// The object's pose in the world.
+    pub object_in_world: Pose,
+    /// The registration (None for the first view, which defines the model).
+    pub registration: Option<IcpResult>,
+    /// Points in the fused model after this observation.
+    pub model_points: usize,
+}
+
+/// What an observation gave.
+#[derive(Debug, Clone)]
+pub enum Observation {
+    /// A trusted estimate.
+    Estimated(Estimate),
+    /// Nothing trustworthy: look again before acting.
+    Failed(String),
+    /// The object is no longer where the grasp holds it.
+    Lost(String),
+}
+
+/// Where the robot is while the camera looks: the fingertip frame and the robot's own bodies.
+#[derive(Debug, Clone)]
+pub struct RobotView {
+    /// The grasping fingertip frame F in the world (forward kinematics).
+    pub fingertip_in_world: Pose,
+    /// The robot's bodies to remove from the view.
+    pub bodies: Vec<RobotBody>,
+}
+
+/// The fused object model and the grasp estimates made against it.
+#[derive(Debug)]
+pub struct GraspEstimator {
+    config: PerceptionConfig,
+    plane: SlidingPlane,
+    model: FusedModel,
+    target: Option<IcpTarget>,
+    frames_seen: u64,
+}
+
+impl GraspEstimator {
+    /// An estimator reporting grasps in `plane` (the task's sliding plane).
+    pub fn new(config: PerceptionConfig, plane: SlidingPlane) -> Result<Self> {
+        let model = FusedModel::new(config.fusion.clone())?;
+        Ok(Self { config, plane, model, target: None, frames_seen: 0 })
+    }
+
+    /// The fused model in the object frame, once it has points.
+    pub fn model_cloud(&self) -> Option<PointCloud> {
+        self.model.to_cloud()
+    }
+
+    /// The object points of one frame, in the world frame (filtered, back-projected, segmented).
+    pub fn object_view(&self, frame: &DepthFrame, robot: &RobotView) -> Result<PointCloud> {
+        let view_camera = depth_view_cloud(frame, None, &self.config.depth_filter, self.config.normal_radius_m)?;
+        let view_world = view_camera.transformed(&frame.camera_in_world);
+        let segmentation = Segmentation {
+            table: Some(PlaneFit {
+                threshold_m: self.config.table_threshold_m,
+                iterations: 200,
+                seed: self.frames_seen,
+                up: Some(Vector3::z()),
+                max_tilt_rad: 0.2,
+            }),
+            robot: robot.bodies.clone(),
+            robot_margin_m: self.config.robot_margin_m,
+            crop: Some(CropRegion::Sphere {
+                centre: robot.fingertip_in_world * nalgebra::Point3::origin(),
+                radius_m: self.config.crop_radius_m,
+            }),
+        };
+        segment_object(&view_world, &segmentation)
+    }
+
+    /// Observes `frame`. The first observation defines the model with the known initial grasp
+    /// `expected_object_in_fingertip`; later ones register to the model starting from each of
+    /// `guesses` (object poses in F) and keep the best converged registration.
+    pub fn observe(
+        &mut self,
+        frame: &DepthFrame,
+        robot: &RobotView,
+        expected_object_in_fingertip: &Pose,
+        guesses: &[Pose],
+    ) -> Result<Observation> {
+        self.frames_seen += 1;
+        let view_world = match self.object_view(frame, robot) {
+            Ok(view) => view,
+            Err(Error::InvalidCloud(why)) => return Ok(Observation::Failed(format!("no object in view: {why}"))),
+            Err(e) => return Err(e),
+        };
+        let Some(target) = &self.target else {
+            let object_in_world = robot.fingertip_in_world * expected_object_in_fingertip;
+            return self.fuse(&view_world, object_in_world, robot, None);
+        };
+        let mut best: Option<IcpResult> = None;
+        for guess in guesses {
+            let guess_world = robot.fingertip_in_world * guess;
+            let result = register(&view_world, target, &guess_world.inverse(), &self.config.icp)?;
+            let better = match &best {
+                None => true,
+                Some(b) => (result.converged, -result.rmse) > (b.converged, -b.rmse),
+            };
+            if better {
+                best = Some(result);
+            }
+        }
+        let Some(result) = best.filter(|r| r.status == IcpStatus::Converged) else {
+            let status = best.map_or("no guess".to_string(), |r| format!("{:?}", r.status));
+            return Ok(Observation::Failed(format!("registration not trusted ({status})")));
+        };
+        let object_in_world = result.target_from_source.inverse();
+        self.fuse(&view_world, object_in_world, robot, Some(result))
+    }
+
+    fn fuse(
+        &mut self,
+        view_world: &PointCloud,
+        object_in_world: Pose,
+        robot: &RobotView,
+        registration: Option<IcpResult>,
+    ) -> Result<Observation> {
+        let view_object = view_world.transformed(&object_in_world.inverse());
+        self.model.integrate(&view_object)?;
+        let model = self.model.to_cloud().ok_or_else(|| Error::InvalidCloud("the fused model is empty".into()))?;
+        self.target = Some(IcpTarget::new(&model, &self.config.icp_target)?);
+        let exact = exact_registration(view_world.len());
+        let grasp = estimate_grasp(&object_in_world, &robot.fingertip_in_world, &self.plane, registration.as_ref().unwrap_or(&exact));
+        let grasp = match registration {
+            Some(_) => grasp,
+            // The first view defines the model at the known initial grasp: no registration error.
+            None => GraspEstimate { position_sigma_m: 0.0, angle_sigma_rad: 0.0, ..grasp },
+        };
+        let nearest = model
+            .points()
+            .iter()
+            .map(|p| (p - grasp.contact_object).norm())
+            .fold(f64::INFINITY, f64::min);
+        if registration.is_some() && nearest > self.config.lost_distance_m {
+            return Ok(Observation::Lost(format!("the contact is {nearest:.3} m from the object model")));
+        }
+        Ok(Observation::Estimated(Estimate { grasp, object_in_world, registration, model_points: model.len() }))
+    }
+}
+
+/// The registration of the first view, which is exact by definition (it defines the model).
+fn exact_registration(points: usize) -> IcpResult {
+    IcpResult {
+        target_from_source: Pose::identity(),
+        converged: true,
+        status: IcpStatus::Converged,
+        iterations: 0,
+        inliers: points,
+        inlier_ratio: 1.0,
+        rmse: 0.0,
+        conditioning: 1.0,
+        span_m: 1.0,
+    }
+}

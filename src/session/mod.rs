@@ -1,0 +1,87 @@
+//! The interactive-perception loop (the paper's future work, our core): after each push, new
+//! depth frames are fused into the object model with ICP, the grasp estimate is corrected, and
+//! the remaining path is re-planned.
+//!
+//! [`run_session`] is generic over a [`DepthSource`] and a [`crate::control::DualArm`], so the
+//! simulator, a recording and a real robot are interchangeable; a [`GroundTruth`] (the
+//! simulator's) only feeds the outcome's errors and the records. One cycle:
+//!
+//! 1. **observe**: a frame from the source; filter, back-project, remove the table and the
+//!    robot's own grippers (at their forward-kinematics poses), crop around the grasp;
+//! 2. **register and fuse**: ICP of the view to the fused model, started from the object pose the
+//!    last push should have produced (and that motion scaled, since slip makes it differ); a
+//!    registration that is not trusted means *look again* (up to `max_looks`), then
+//!    `perception_failed`;
+//! 3. **estimate** c = <p, α> in the task's sliding plane, with its uncertainty;
+//! 4. **stop** when the reached test passes with the uncertainty taken off the tolerances (so a
+//!    stop means the true grasp is there), or at `max_pushes`;
+//! 5. **re-plan** with Algorithm 3 from the estimate on the fused model; a regrasp verdict stops;
+//! 6. **push**: the first push of the new plan through the push primitive (IV-B, ECTS eq. 5); an
+//!    unreachable push point is avoided in a new plan (the next candidate).
+
+mod estimator;
+mod robot_bodies;
+mod run;
+mod simulated;
+mod source;
+mod task;
+
+pub use estimator::{Estimate, GraspEstimator, Observation, PerceptionConfig, PlanOn, RobotView};
+pub use robot_bodies::gripper_bodies;
+pub use run::{run_session, SessionParts};
+pub use simulated::{simulated_lab, SimArms, SimCamera, SimTruth};
+pub use source::{DepthFolder, DepthSource, GroundTruth};
+pub use task::{predicted_object_in_fingertip, Task};
+
+/// The cloud the loop re-plans on.
+#[derive(Debug, Clone, Default)]
+pub enum PlanningModel {
+    /// The fused model perception built from the frames (a partial view that grows).
+    #[default]
+    Perceived,
+    /// A known model of the object (its mesh sampled, object frame, full coverage); perception
+    /// still estimates where it sits in the hand.
+    Known(std::sync::Arc<crate::cloud::PointCloud>),
+}
+
+/// The loop's rules (defaults are what a user would expect of a lab tool).
+#[derive(Debug, Clone)]
+pub struct SessionConfig {
+    /// The bound on pushes (`--max-pushes`, default 10).
+    pub max_pushes: usize,
+    /// Execute the first plan without feedback (the paper's experiments).
+    pub open_loop: bool,
+    /// Observations in a row without a trusted estimate before `perception_failed`.
+    pub max_looks: usize,
+    /// Re-plans around unreachable push points before `no_plan`.
+    pub max_unreachable: usize,
+    /// How many standard deviations of the estimate are taken off the tolerances.
+    pub stop_margin_sigmas: f64,
+    /// Floor of the position uncertainty (systematic errors the ICP figure does not see), m.
+    pub min_position_uncertainty_m: f64,
+    /// Floor of the angle uncertainty, rad.
+    pub min_angle_uncertainty_rad: f64,
+    /// The perception pipeline.
+    pub perception: PerceptionConfig,
+    /// What the re-plans run on.
+    pub planning_model: PlanningModel,
+    /// Set (by a Ctrl-C handler) to stop the session cleanly at the next cycle.
+    pub interrupted: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+}
+
+impl Default for SessionConfig {
+    fn default() -> Self {
+        Self {
+            max_pushes: 10,
+            open_loop: false,
+            max_looks: 3,
+            max_unreachable: 6,
+            stop_margin_sigmas: 3.0,
+            min_position_uncertainty_m: 0.001,
+            min_angle_uncertainty_rad: 0.005,
+            perception: PerceptionConfig::default(),
+            planning_model: PlanningModel::Perceived,
+            interrupted: None,
+        }
+    }
+}

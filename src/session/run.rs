@@ -1,0 +1,445 @@
+//! The interactive-perception loop (the paper's future work, section VI): observe → segment →
+//! register and fuse → estimate the grasp → stop if reached → re-plan from the estimate → execute
+//! the first push → repeat. `open_loop` executes the first plan without feedback (section V).
+
+use super::estimator::{Estimate, GraspEstimator, Observation, RobotView};
+use super::robot_bodies::gripper_bodies;
+use super::source::{DepthSource, GroundTruth};
+use super::task::{predicted_object_in_fingertip, Task};
+use super::{PlanningModel, SessionConfig};
+use crate::control::{execute_push, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, RobotConfig};
+use crate::geometry::{PlanarGrasp, Pose};
+use crate::planner::{in_hand_path, Coverage, Goal, GoalContact, Plan, PlanRequest, Push, PushMotion};
+use crate::record::{
+    EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder, RobotState,
+    SessionInfo, SessionOutcome, StepRecord, Verdict,
+};
+use crate::{Error, Infeasible, Result};
+use nalgebra::Point3;
+
+/// What the loop drives and looks through.
+pub struct SessionParts<'a> {
+    /// The arms (simulated or real).
+    pub robot: &'a mut dyn DualArm,
+    /// The camera.
+    pub source: &'a mut dyn DepthSource,
+    /// The simulator's truth, when there is one (for the outcome's errors and the records).
+    pub truth: Option<&'a dyn GroundTruth>,
+    /// Where every step goes.
+    pub recorder: &'a mut dyn Recorder,
+}
+
+impl std::fmt::Debug for SessionParts<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SessionParts")
+    }
+}
+
+/// Runs a session to its verdict. The recorder is started first and finished on every exit
+/// path, errors included.
+pub fn run_session(
+    task: &Task,
+    robot_config: &RobotConfig,
+    config: &SessionConfig,
+    info: &SessionInfo,
+    parts: SessionParts<'_>,
+) -> Result<SessionOutcome> {
+    let SessionParts { robot, source, truth, recorder } = parts;
+    recorder.start(info)?;
+    let estimator = GraspEstimator::new(config.perception.clone(), task.plane)?;
+    let mut session = Session {
+        task,
+        robot_config,
+        config,
+        model: DualArmModel::yumi(),
+        robot,
+        source,
+        truth,
+        recorder: &mut *recorder,
+        estimator,
+        clock: 0.0,
+        step: 0,
+        pushes: 0,
+        plans: 0,
+        last: None,
+        last_frame_times: Vec::new(),
+    };
+    let result = session.run(info.seed);
+    let outcome = match &result {
+        Ok(outcome) => outcome.clone(),
+        Err(_) => session.outcome(Verdict::NoPlan, info.seed),
+    };
+    let finished = recorder.finish(&outcome);
+    let outcome = result?;
+    finished?;
+    Ok(outcome)
+}
+
+struct Session<'a> {
+    task: &'a Task,
+    robot_config: &'a RobotConfig,
+    config: &'a SessionConfig,
+    model: DualArmModel,
+    robot: &'a mut dyn DualArm,
+    source: &'a mut dyn DepthSource,
+    truth: Option<&'a dyn GroundTruth>,
+    recorder: &'a mut dyn Recorder,
+    estimator: GraspEstimator,
+    clock: f64,
+    step: usize,
+    pushes: usize,
+    plans: usize,
+    /// The latest trusted estimate.
+    last: Option<Estimate>,
+    /// Timestamps of the frames behind the latest estimate.
+    last_frame_times: Vec<f64>,
+}
+
+/// What one observation left the loop with.
+enum Seen {
+    Estimate(Estimate),
+    Stop(Verdict),
+}
+
+impl Session<'_> {
+    fn run(&mut self, seed: u64) -> Result<SessionOutcome> {
+        let initial = self.task.initial_object_in_fingertip;
+        let verdict = if self.config.open_loop { self.run_open_loop(&initial)? } else { self.run_closed_loop(&initial)? };
+        Ok(self.outcome(verdict, seed))
+    }
+
+    fn run_closed_loop(&mut self, initial: &Pose) -> Result<Verdict> {
+        let mut expected = *initial;
+        let mut guesses = vec![*initial];
+        loop {
+            self.check_interrupted()?;
+            let estimate = match self.observe(&expected, &guesses)? {
+                Seen::Estimate(estimate) => estimate,
+                Seen::Stop(verdict) => return Ok(verdict),
+            };
+            if self.reached(&estimate) {
+                self.record(Some(&estimate), None, None, "reached")?;
+                return Ok(Verdict::Reached);
+            }
+            if self.pushes >= self.config.max_pushes {
+                self.record(Some(&estimate), None, None, "max_pushes")?;
+                return Ok(Verdict::MaxPushes);
+            }
+            let object_in_fingertip = estimate.grasp.object_in_fingertip;
+            let mut avoid: Vec<Point3<f64>> = Vec::new();
+            let (plan, push_record) = loop {
+                let plan = match self.plan(&object_in_fingertip, &avoid)? {
+                    Ok(plan) => plan,
+                    Err(verdict) => {
+                        self.record(Some(&estimate), None, None, verdict.as_str())?;
+                        return Ok(verdict);
+                    }
+                };
+                let Some(first) = plan.pushes.first().copied() else {
+                    self.record(Some(&estimate), None, None, "no_plan")?;
+                    return Ok(Verdict::NoPlan);
+                };
+                let record = self.execute(&plan, 0, &first, &object_in_fingertip)?;
+                if record.executed || avoid.len() >= self.config.max_unreachable {
+                    break (plan, record);
+                }
+                // Unreachable: re-plan without that push point (the next candidate).
+                avoid.push(first.point.point_object);
+            };
+            if !push_record.executed {
+                self.record(Some(&estimate), Some(&plan), Some(push_record), "no_plan")?;
+                return Ok(Verdict::NoPlan);
+            }
+            let first = plan.pushes[0];
+            self.record(Some(&estimate), Some(&plan), Some(push_record), "push")?;
+            let (translation, rotation) = motion_of(&first);
+            expected = predicted_object_in_fingertip(&object_in_fingertip, &plan.plane, &translation, rotation);
+            guesses = self
+                .config
+                .perception
+                .motion_hypotheses
+                .iter()
+                .map(|s| predicted_object_in_fingertip(&object_in_fingertip, &plan.plane, &(translation * *s), rotation * s))
+                .collect();
+        }
+    }
+
+    fn run_open_loop(&mut self, initial: &Pose) -> Result<Verdict> {
+        let estimate = match self.observe(initial, &[*initial])? {
+            Seen::Estimate(estimate) => estimate,
+            Seen::Stop(verdict) => return Ok(verdict),
+        };
+        let object_in_fingertip = estimate.grasp.object_in_fingertip;
+        let plan = match self.plan(&object_in_fingertip, &[])? {
+            Ok(plan) => plan,
+            Err(verdict) => {
+                self.record(Some(&estimate), None, None, verdict.as_str())?;
+                return Ok(verdict);
+            }
+        };
+        // Without feedback each push is placed where the plan expects the object to be.
+        let mut expected = object_in_fingertip;
+        let mut estimate = Some(estimate);
+        for (index, push) in plan.pushes.iter().enumerate().take(self.config.max_pushes) {
+            self.check_interrupted()?;
+            let record = self.execute(&plan, index, push, &expected)?;
+            self.record(estimate.take().as_ref(), (index == 0).then_some(&plan), Some(record), "push (open loop)")?;
+            let (translation, rotation) = motion_of(push);
+            expected = predicted_object_in_fingertip(&expected, &plan.plane, &translation, rotation);
+        }
+        let guesses = [expected];
+        let verdict = match self.observe(&expected, &guesses)? {
+            Seen::Estimate(estimate) if self.reached(&estimate) => {
+                self.record(Some(&estimate), None, None, "reached")?;
+                Verdict::Reached
+            }
+            Seen::Estimate(estimate) => {
+                self.record(Some(&estimate), None, None, "plan executed, not reached")?;
+                Verdict::MaxPushes
+            }
+            Seen::Stop(verdict) => verdict,
+        };
+        Ok(verdict)
+    }
+
+    /// Observes until a trusted estimate (looking again after a failed registration, up to
+    /// `max_looks` times), or a verdict.
+    fn observe(&mut self, expected: &Pose, guesses: &[Pose]) -> Result<Seen> {
+        let view = self.robot_view()?;
+        for _ in 0..self.config.max_looks.max(1) {
+            let Some(frame) = self.source.capture(self.clock)? else {
+                self.record(None, None, None, "no more frames")?;
+                return Ok(Seen::Stop(Verdict::PerceptionFailed));
+            };
+            self.recorder.depth_frame(self.step, &frame)?;
+            match self.estimator.observe(&frame, &view, expected, guesses)? {
+                Observation::Estimated(estimate) => {
+                    if let Some(model) = self.estimator.model_cloud() {
+                        self.recorder.object_model(self.step, self.clock, &model, &estimate.object_in_world)?;
+                    }
+                    self.last = Some(estimate.clone());
+                    self.last_frame_times = vec![frame.timestamp];
+                    return Ok(Seen::Estimate(estimate));
+                }
+                Observation::Lost(why) => {
+                    self.record(None, None, None, &format!("object lost: {why}"))?;
+                    return Ok(Seen::Stop(Verdict::ObjectLost));
+                }
+                Observation::Failed(why) => self.record(None, None, None, &format!("look again: {why}"))?,
+            }
+        }
+        Ok(Seen::Stop(Verdict::PerceptionFailed))
+    }
+
+    fn check_interrupted(&self) -> Result<()> {
+        match &self.config.interrupted {
+            Some(flag) if flag.load(std::sync::atomic::Ordering::SeqCst) => Err(Error::Interrupted),
+            _ => Ok(()),
+        }
+    }
+
+    /// The reached test with the estimate's uncertainty taken off the tolerances.
+    fn reached(&self, estimate: &Estimate) -> bool {
+        let sigmas = self.config.stop_margin_sigmas;
+        let position = estimate.grasp.position_sigma_m.max(self.config.min_position_uncertainty_m) * sigmas;
+        let angle = estimate.grasp.angle_sigma_rad.max(self.config.min_angle_uncertainty_rad) * sigmas;
+        self.task.reached_with_margin(&estimate.grasp.grasp, position, angle)
+    }
+
+    /// Algorithm 3 on the fused model from the grasp `object_in_fingertip` to the task's goal.
+    fn plan(&mut self, object_in_fingertip: &Pose, avoid: &[Point3<f64>]) -> Result<std::result::Result<Plan, Verdict>> {
+        let (cloud, coverage) = match &self.config.planning_model {
+            PlanningModel::Known(cloud) => (cloud.as_ref().clone(), Coverage::Full),
+            PlanningModel::Perceived => (
+                self.estimator.model_cloud().ok_or_else(|| Error::InvalidCloud("no object model yet".into()))?,
+                Coverage::Partial,
+            ),
+        };
+        let (initial, goal_angle) = self.task.replan_grasps(object_in_fingertip)?;
+        let request = PlanRequest {
+            cloud: &cloud,
+            coverage,
+            initial,
+            goal: Goal { contact: GoalContact::Contact(self.task.goal_contact_object), angle: goal_angle },
+            avoid,
+        };
+        self.plans += 1;
+        let mut planner = self.task.planner.clone();
+        // Aim within the tolerance the loop stops at, not the paper's δ: a plan that stops at δ
+        // could never make the uncertainty-reduced test pass.
+        let margin = self.config.stop_margin_sigmas * self.config.min_position_uncertainty_m;
+        planner.delta = (planner.delta - margin).max(planner.delta / 4.0);
+        if planner.pusher_side.is_none() {
+            planner.pusher_side = self.pusher_side_object(object_in_fingertip);
+        }
+        let planned = in_hand_path(&request, &planner);
+        match &planned {
+            Ok(plan) => tracing::info!(step = self.step, pushes = plan.pushes.len(), points = cloud.len(), "planned"),
+            Err(e) => tracing::info!(step = self.step, points = cloud.len(), "no plan: {e}"),
+        }
+        match planned {
+            Ok(plan) => Ok(Ok(plan)),
+            Err(Error::Infeasible(Infeasible::RegraspNeeded)) => Ok(Err(Verdict::RegraspNeeded)),
+            Err(Error::Infeasible(_)) => Ok(Err(Verdict::NoPlan)),
+            // A grasp estimate far from the model is the perception's problem, not the user's.
+            Err(Error::InvalidGrasp(_)) => Ok(Err(Verdict::ObjectLost)),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The direction from the object towards the pushing arm's shoulder, object frame: push
+    /// points facing it are easier to reach (section III-E).
+    fn pusher_side_object(&self, object_in_fingertip: &Pose) -> Option<[f64; 3]> {
+        let q = self.robot.joint_positions();
+        let grasping = self.robot_config.grasping_arm;
+        let pusher = grasping.other();
+        let shoulder = self.model.arm(pusher).link_poses(&pusher.joints(&q)).links[0].translation.vector;
+        let fingertip_in_world = self
+            .model
+            .arm(grasping)
+            .tool_pose(&grasping.joints(&q), &self.model.fingertip_in_flange(self.robot.finger_position(grasping)));
+        let object_in_world = fingertip_in_world * object_in_fingertip;
+        let world_to_object = object_in_world.inverse();
+        let towards = world_to_object * Point3::from(shoulder) - world_to_object * Point3::from(fingertip_in_world.translation.vector);
+        towards.try_normalize(1e-9).map(|v| [v.x, v.y, v.z])
+    }
+
+    /// Executes one planned push through the push primitive (IV-B) with the grasp
+    /// `object_in_fingertip` placing it in the fingertip frame.
+    fn execute(&mut self, plan: &Plan, index: usize, push: &Push, object_in_fingertip: &Pose) -> Result<PushRecord> {
+        let motion = match push.motion {
+            // The object moves by −t: the pusher travels |t| along u = −d.
+            PushMotion::Translation(t) => ArmMotion::Translation { distance: t.norm() },
+            // A finger rotation r turns the object by −r about z_F.
+            PushMotion::Rotation(r) => ArmMotion::Rotation { angle: -r },
+        };
+        let command = PushCommand::from_object_frame(
+            object_in_fingertip,
+            &push.point.point_object,
+            &push.direction_object(&plan.plane),
+            motion,
+        )?;
+        let report = execute_push(&mut *self.robot, self.robot_config, &command)?;
+        let (executed, lines) = match &report {
+            PushReport::Unreachable { step, outcome } => (false, vec![format!("unreachable at {step:?}: {outcome:?}")]),
+            PushReport::Executed { steps } => {
+                self.clock += steps.iter().map(|s| s.duration).sum::<f64>();
+                (true, steps.iter().map(|s| format!("{:?}: {:?}", s.step, s.outcome)).collect())
+            }
+        };
+        tracing::info!(step = self.step, executed, "push {index}: {}", lines.join("; "));
+        if executed {
+            self.pushes += 1;
+        }
+        self.robot_view()?;
+        Ok(PushRecord {
+            plan_index: index,
+            push: PlannedPush::from_push(push, PlaneChange { from: &plan.plane, to: &self.task.plane }),
+            report: lines,
+            executed,
+        })
+    }
+
+    /// The fingertip frame and the robot's bodies from the joint state (forward kinematics); the
+    /// state is recorded.
+    fn robot_view(&mut self) -> Result<RobotView> {
+        let q = self.robot.joint_positions();
+        let fingers = [self.robot.finger_position(crate::control::Arm::Left), self.robot.finger_position(crate::control::Arm::Right)];
+        let grasping = self.robot_config.grasping_arm;
+        let pusher = grasping.other();
+        let fingertip_in_world = self
+            .model
+            .arm(grasping)
+            .tool_pose(&grasping.joints(&q), &self.model.fingertip_in_flange(self.robot.finger_position(grasping)));
+        let pusher_in_world =
+            self.model.arm(pusher).tool_pose(&pusher.joints(&q), &self.model.pusher_in_flange(self.robot.finger_position(pusher)));
+        let velocities = self.robot.joint_velocities();
+        self.recorder.robot_state(&RobotState {
+            time: self.clock,
+            joint_positions: q.iter().copied().collect(),
+            joint_velocities: velocities.iter().copied().collect(),
+            finger_positions: fingers,
+            fingertip_in_world: (&fingertip_in_world).into(),
+            pusher_in_world: (&pusher_in_world).into(),
+        })?;
+        Ok(RobotView { fingertip_in_world, bodies: gripper_bodies(&self.model, &q, fingers) })
+    }
+
+    fn record(&mut self, estimate: Option<&Estimate>, plan: Option<&Plan>, push: Option<PushRecord>, decision: &str) -> Result<()> {
+        match estimate {
+            Some(e) => tracing::info!(
+                step = self.step,
+                time = self.clock,
+                "estimate ({:+.4}, {:+.4}) {:+.3} rad: {decision}",
+                e.grasp.grasp.contact.x,
+                e.grasp.grasp.contact.y,
+                e.grasp.grasp.angle
+            ),
+            None => tracing::info!(step = self.step, time = self.clock, "{decision}"),
+        }
+        let record = StepRecord {
+            step: self.step,
+            time: self.clock,
+            estimate: estimate.map(|e| estimate_record(e, &self.last_frame_times)),
+            truth: self.truth.map(|t| {
+                let pose = t.object_in_fingertip();
+                GraspRecord::new(&self.task.grasp_of(&pose), &pose)
+            }),
+            plan: plan.map(|p| PlanRecord::from_plan(p, &self.task.plane)),
+            push,
+            decision: decision.to_string(),
+        };
+        self.step += 1;
+        self.recorder.step(&record)
+    }
+
+    /// The session's result: errors of the true grasp (the simulator's, else the last
+    /// estimate's) against cd, and of the last estimate against the truth.
+    fn outcome(&self, verdict: Verdict, seed: u64) -> SessionOutcome {
+        let estimate = self.last.as_ref().map(|e| e.grasp.grasp);
+        let truth = self.truth.map(|t| self.task.grasp_of(&t.object_in_fingertip())).or(estimate);
+        let (position_error_m, angle_error_rad) = truth.map_or((f64::INFINITY, f64::INFINITY), |g| self.task.errors(&g));
+        let (estimate_error_m, estimate_error_rad) = match (estimate, truth) {
+            (Some(e), Some(t)) => ((e.contact - t.contact).norm(), crate::geometry::wrap_angle(e.angle - t.angle).abs()),
+            _ => (f64::INFINITY, f64::INFINITY),
+        };
+        let success = truth.is_some_and(|g| self.task.reached_with_margin(&g, 0.0, 0.0));
+        SessionOutcome {
+            success,
+            seed,
+            pushes_executed: self.pushes,
+            replans: self.plans.saturating_sub(1),
+            position_error_m,
+            angle_error_rad,
+            estimate_error_m,
+            estimate_error_rad,
+            verdict,
+        }
+    }
+}
+
+/// The planned fingertip motion of a push: (translation, rotation).
+fn motion_of(push: &Push) -> (nalgebra::Vector2<f64>, f64) {
+    match push.motion {
+        PushMotion::Translation(t) => (t, 0.0),
+        PushMotion::Rotation(r) => (nalgebra::Vector2::zeros(), r),
+    }
+}
+
+fn estimate_record(estimate: &Estimate, frame_times: &[f64]) -> EstimateRecord {
+    let grasp: &PlanarGrasp = &estimate.grasp.grasp;
+    EstimateRecord {
+        grasp: GraspRecord::new(grasp, &estimate.grasp.object_in_fingertip),
+        position_sigma_m: estimate.grasp.position_sigma_m,
+        angle_sigma_rad: estimate.grasp.angle_sigma_rad,
+        icp: estimate.registration.as_ref().map(|r| IcpRecord {
+            converged: r.converged,
+            status: format!("{:?}", r.status),
+            iterations: r.iterations,
+            inlier_ratio: r.inlier_ratio,
+            rmse: r.rmse,
+        }),
+        model_points: estimate.model_points,
+        frame_times: frame_times.to_vec(),
+    }
+}

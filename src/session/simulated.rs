@@ -1,0 +1,92 @@
+//! The simulated lab as the loop sees it: the simulator's robot behind [`DualArm`], its camera
+//! behind [`DepthSource`], and its truth behind [`GroundTruth`]. Both share one world.
+
+use super::source::{DepthSource, GroundTruth};
+use super::task::Task;
+use crate::control::{Arm, Contact, DualArm, GripperCommand, JointVector};
+use crate::geometry::Pose;
+use crate::perception::DepthFrame;
+use crate::scenario::Scenario;
+use crate::sim::{DepthCamera, SimRobot};
+use crate::{Error, Result};
+use std::cell::RefCell;
+use std::rc::Rc;
+
+/// The simulated arms (a handle on the shared simulator).
+#[derive(Debug, Clone)]
+pub struct SimArms(Rc<RefCell<SimRobot>>);
+
+/// The simulated depth camera and the simulator's truth.
+#[derive(Debug)]
+pub struct SimCamera {
+    robot: Rc<RefCell<SimRobot>>,
+    camera: DepthCamera,
+    next_frame: u64,
+}
+
+/// Builds the simulated lab of a scenario: its object in the scenario's grasp, the YuMi in the
+/// `[robot]` configuration, the `[sim]` errors with `seed`, and the `[camera]`.
+pub fn simulated_lab(scenario: &Scenario, task: &Task, seed: u64) -> Result<(SimArms, SimCamera)> {
+    let object = scenario.object.model()?.ok_or_else(|| {
+        Error::file(&scenario.path, "a simulated session needs an object with a surface ([object] mesh or shape)")
+    })?;
+    let sim = crate::sim::SimConfig { seed, ..scenario.sim.clone() };
+    let robot = SimRobot::new(object, task.initial_object_in_fingertip, &scenario.robot, sim)?;
+    let camera = DepthCamera::new(&scenario.camera, robot.world())?;
+    let robot = Rc::new(RefCell::new(robot));
+    Ok((SimArms(robot.clone()), SimCamera { robot, camera, next_frame: 0 }))
+}
+
+impl SimArms {
+    /// The simulator behind the arms.
+    pub fn simulator(&self) -> std::cell::Ref<'_, SimRobot> {
+        self.0.borrow()
+    }
+}
+
+impl DualArm for SimArms {
+    fn joint_positions(&self) -> JointVector {
+        self.0.borrow().joint_positions()
+    }
+    fn joint_velocities(&self) -> JointVector {
+        self.0.borrow().joint_velocities()
+    }
+    fn finger_position(&self, arm: Arm) -> f64 {
+        self.0.borrow().finger_position(arm)
+    }
+    fn command_joint_velocities(&mut self, joint_velocities: &JointVector, dt: f64) -> Result<()> {
+        self.0.borrow_mut().command_joint_velocities(joint_velocities, dt)
+    }
+    fn command_gripper(&mut self, arm: Arm, command: GripperCommand) -> Result<()> {
+        self.0.borrow_mut().command_gripper(arm, command)
+    }
+    fn contact(&self, arm: Arm) -> Option<Contact> {
+        self.0.borrow().contact(arm)
+    }
+}
+
+impl DepthSource for SimCamera {
+    fn capture(&mut self, time: f64) -> Result<Option<DepthFrame>> {
+        let robot = self.robot.borrow();
+        let rendered = self.camera.render(robot.world(), self.next_frame, time)?;
+        self.next_frame += 1;
+        Ok(Some(rendered.frame))
+    }
+}
+
+/// The simulator's truth (a handle on the shared simulator).
+#[derive(Debug, Clone)]
+pub struct SimTruth(Rc<RefCell<SimRobot>>);
+
+impl SimCamera {
+    /// The simulator's truth, to hand to the loop beside the camera.
+    pub fn truth(&self) -> SimTruth {
+        SimTruth(self.robot.clone())
+    }
+}
+
+impl GroundTruth for SimTruth {
+    fn object_in_fingertip(&self) -> Pose {
+        self.0.borrow().world().object_in_fingertip()
+    }
+}

@@ -1,0 +1,114 @@
+//! The task of a session: where the grasp starts and where it must go, in the object frame, and
+//! the planner's view of a grasp estimate (the sliding plane at the estimated contact).
+
+use crate::geometry::{angle_of, unit_at, ObjectGrasp, PlanarGrasp, Pose, SlidingPlane, Tolerance};
+use crate::perception::planar_grasp;
+use crate::planner::{GoalContact, PlannerConfig};
+use crate::scenario::Scenario;
+use crate::Result;
+use nalgebra::{Point3, Translation3, UnitQuaternion, Vector2, Vector3};
+
+/// c0 and cd of a scenario, fixed for the whole session.
+#[derive(Debug, Clone)]
+pub struct Task {
+    /// The sliding-plane frame at p̃0: every reported <p, α> is in it.
+    pub plane: SlidingPlane,
+    /// c0 as the grasp pose: the object in the fingertip frame F at the start.
+    pub initial_object_in_fingertip: Pose,
+    /// p̃_d, object frame.
+    pub goal_contact_object: Point3<f64>,
+    /// cd in the task plane.
+    pub goal: PlanarGrasp,
+    /// The planner's parameters (δ and r_Δ also make the reached test).
+    pub planner: PlannerConfig,
+}
+
+impl Task {
+    /// The task of a scenario.
+    pub fn from_scenario(scenario: &Scenario) -> Result<Self> {
+        let grasp = &scenario.grasp;
+        let plane = SlidingPlane::new(grasp.contact, &grasp.closing_axis)?;
+        let finger_direction = plane.direction_to_object(&unit_at(grasp.angle));
+        let initial_object_in_fingertip =
+            crate::sim::object_in_fingertip(&grasp.contact, &grasp.closing_axis, &finger_direction)?;
+        let goal_contact_object = match scenario.goal.contact {
+            GoalContact::Offset(offset) => plane.to_object(&offset, 0.0),
+            GoalContact::Contact(p) => p,
+        };
+        let goal = PlanarGrasp::new(plane.project(&goal_contact_object), scenario.goal.angle);
+        Ok(Self { plane, initial_object_in_fingertip, goal_contact_object, goal, planner: scenario.planner.clone() })
+    }
+
+    /// The reached test of DESIGN with both tolerances reduced by `margin` (the estimate's
+    /// uncertainty), so that a stop means the true grasp is there.
+    pub fn reached_with_margin(&self, grasp: &PlanarGrasp, position_margin: f64, angle_margin: f64) -> bool {
+        let tolerance = Tolerance::from_paper(self.planner.delta, self.planner.r_delta);
+        let shrunk = Tolerance {
+            position: (tolerance.position - position_margin).max(0.0),
+            angle: (tolerance.angle - angle_margin).max(0.0),
+        };
+        shrunk.reached(grasp, &self.goal)
+    }
+
+    /// The in-plane position error and the absolute angle error of `grasp` against cd.
+    pub fn errors(&self, grasp: &PlanarGrasp) -> (f64, f64) {
+        ((grasp.contact - self.goal.contact).norm(), crate::geometry::wrap_angle(grasp.angle - self.goal.angle).abs())
+    }
+
+    /// The planar grasp of an `object_in_fingertip` pose in the task plane.
+    pub fn grasp_of(&self, object_in_fingertip: &Pose) -> PlanarGrasp {
+        planar_grasp(object_in_fingertip, &self.plane).0
+    }
+
+    /// The planner's c0 and α_d for a re-plan from the grasp `object_in_fingertip`: the contact
+    /// and closing axis it implies in the object frame, and the angles expressed in the sliding
+    /// plane at that contact (whose axes follow the possibly re-estimated closing axis).
+    pub fn replan_grasps(&self, object_in_fingertip: &Pose) -> Result<(ObjectGrasp, f64)> {
+        let fingertip_in_object = object_in_fingertip.inverse();
+        let contact = fingertip_in_object * Point3::origin();
+        let closing_axis = fingertip_in_object.rotation * Vector3::z();
+        let plane = SlidingPlane::new(contact, &closing_axis)?;
+        let finger = plane.project_direction(&(fingertip_in_object.rotation * Vector3::x()));
+        let goal_finger = plane.project_direction(&self.plane.direction_to_object(&unit_at(self.goal.angle)));
+        let initial = ObjectGrasp {
+            contact,
+            closing_axis: nalgebra::Unit::new_normalize(closing_axis),
+            angle: angle_of(&finger),
+        };
+        Ok((initial, angle_of(&goal_finger)))
+    }
+}
+
+/// The object pose in F after a push that moves the fingertip on the object by `translation`
+/// (sliding-plane frame `plane`) and turns the finger by `rotation`: the object moves by −t and
+/// turns by −r about z_F through the contact (DESIGN signs).
+pub fn predicted_object_in_fingertip(
+    object_in_fingertip: &Pose,
+    plane: &SlidingPlane,
+    translation: &Vector2<f64>,
+    rotation: f64,
+) -> Pose {
+    let t_fingertip = object_in_fingertip.rotation * plane.direction_to_object(translation);
+    let slide = Pose::from_parts(Translation3::from(-t_fingertip), UnitQuaternion::identity());
+    let turn = Pose::rotation(Vector3::z() * -rotation);
+    turn * slide * object_in_fingertip
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn predicted_motion_moves_the_contact_by_plus_t_and_the_angle_by_plus_r() {
+        let plane = SlidingPlane::new(Point3::new(0.0, 0.0, 0.01), &-Vector3::z()).unwrap();
+        let grasp = crate::sim::object_in_fingertip(&Point3::new(0.0, 0.0, 0.01), &-Vector3::z(), &Vector3::y()).unwrap();
+        let before = planar_grasp(&grasp, &plane).0;
+        let slid = predicted_object_in_fingertip(&grasp, &plane, &Vector2::new(0.03, -0.01), 0.0);
+        let after = planar_grasp(&slid, &plane).0;
+        assert!((after.contact - before.contact - Vector2::new(0.03, -0.01)).norm() < 1e-12);
+        let turned = predicted_object_in_fingertip(&grasp, &plane, &Vector2::zeros(), 0.3);
+        let after = planar_grasp(&turned, &plane).0;
+        assert!((after.angle - before.angle - 0.3).abs() < 1e-12);
+        assert!((after.contact - before.contact).norm() < 1e-12);
+    }
+}
