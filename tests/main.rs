@@ -4,5 +4,6 @@ mod cli;
 mod control;
 mod perception;
 mod planner;
+mod session;
 mod sim;
 mod support;

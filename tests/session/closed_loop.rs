@@ -1,0 +1,72 @@
+//! The incremental-replanning tests of the closed loop: with slip (`slip = 0.3`) the closed loop
+//! reaches the goal where the open loop (the paper's execution) often does not, and every push
+//! comes from a plan re-derived from the latest estimate.
+
+use super::support::{run, scenario_with};
+
+const SEEDS: u64 = 20;
+const SLIP: &str = "[sim]\nslip = 0.3";
+
+/// Success rates over `SEEDS` seeds: (closed loop, open loop).
+fn success_rates(stem: &str) -> (f64, f64) {
+    let (scenario, text) = scenario_with(stem, SLIP);
+    let mut closed = 0;
+    let mut open = 0;
+    for seed in 0..SEEDS {
+        closed += run(&scenario, &text, seed, false).0.success as u32;
+        open += run(&scenario, &text, seed, true).0.success as u32;
+    }
+    (closed as f64 / SEEDS as f64, open as f64 / SEEDS as f64)
+}
+
+fn assert_closed_loop_wins(stem: &str) {
+    let (closed, open) = success_rates(stem);
+    eprintln!("{stem}: closed loop {closed:.2}, open loop {open:.2} over {SEEDS} seeds with slip 0.3");
+    assert!(closed >= 0.95, "{stem}: closed loop reached the goal in only {closed:.2} of the runs");
+    assert!(open <= closed - 0.2, "{stem}: open loop {open:.2} is not clearly below closed loop {closed:.2}");
+}
+
+#[test]
+fn closed_loop_beats_open_loop_on_the_hammer_with_slip() {
+    assert_closed_loop_wins("paper_hammer");
+}
+
+#[test]
+fn closed_loop_beats_open_loop_on_the_glue_bottle_with_slip() {
+    assert_closed_loop_wins("paper_glue_bottle");
+}
+
+#[test]
+fn closed_loop_beats_open_loop_on_the_plug_box_with_slip() {
+    assert_closed_loop_wins("paper_plug_box");
+}
+
+#[test]
+fn closed_loop_beats_open_loop_on_the_spatula_with_slip() {
+    assert_closed_loop_wins("paper_spatula");
+}
+
+#[test]
+fn every_push_comes_from_a_plan_re_derived_from_the_latest_estimate() {
+    let (scenario, text) = scenario_with("paper_plug_box", SLIP);
+    let mut count_changed = false;
+    for seed in 0..6 {
+        let (_, collected) = run(&scenario, &text, seed, false);
+        let pushes: Vec<_> = collected.steps.iter().filter(|s| s.push.is_some()).collect();
+        assert!(pushes.len() >= 2, "seed {seed}: the box needs several pushes");
+        for step in &pushes {
+            let plan = step.plan.as_ref().expect("a push follows a plan of the same cycle");
+            let estimate = step.estimate.as_ref().expect("a plan follows an estimate");
+            let start = plan.pushes[0].contact_before;
+            let d = ((start[0] - estimate.grasp.contact[0]).powi(2) + (start[1] - estimate.grasp.contact[1]).powi(2)).sqrt();
+            assert!(d < 1e-9, "seed {seed} step {}: the plan starts {d} m from the estimate", step.step);
+        }
+        // Without slip the remaining pushes would be the first plan's minus those done.
+        for pair in pushes.windows(2) {
+            let before = pair[0].plan.as_ref().unwrap().pushes.len();
+            let after = pair[1].plan.as_ref().unwrap().pushes.len();
+            count_changed |= after != before - 1;
+        }
+    }
+    assert!(count_changed, "slip never changed the remaining push count");
+}

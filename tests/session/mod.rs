@@ -1,0 +1,4 @@
+//! The interactive-perception loop end to end in simulation.
+
+mod closed_loop;
+mod support;
