@@ -9,14 +9,14 @@
 //!   [`VoxelIndex`] against the hashed [`SpatialGrid`], ICP of the view against a 50,000-point
 //!   model, and fusion (insert + normals) of one view.
 
-use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use inhand::cloud::{estimate_normals, MeshSampling, PointCloud, SpatialGrid};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use inhand::cloud::{MeshSampling, PointCloud, SpatialGrid, estimate_normals};
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Matrix3, Matrix4, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use inhand::parry3d::query::{Ray, RayCast};
 use inhand::perception::{
-    back_project, estimate_view_normals, filter_depth, register, CameraIntrinsics, DepthFilter, DepthFrame, FusedModel, FusionConfig,
-    IcpConfig, IcpTarget, IcpTargetConfig, VoxelIndex,
+    CameraIntrinsics, DepthFilter, DepthFrame, FusedModel, FusionConfig, IcpConfig, IcpTarget, IcpTargetConfig,
+    VoxelIndex, back_project, estimate_view_normals, filter_depth, register,
 };
 use inhand::sim::{ObjectModel, ProceduralShape};
 use std::hint::black_box;
@@ -121,8 +121,14 @@ fn own_scene() -> Option<OwnScene> {
     let mut mask = vec![false; w * h];
     for v in 0..h {
         for u in 0..w {
-            let direction = Vector3::new((u as f64 - intrinsics.cx) / intrinsics.fx, (v as f64 - intrinsics.cy) / intrinsics.fy, 1.0);
-            if let Some(z) = object.mesh().cast_ray(&object_in_camera, &Ray::new(Point3::origin(), direction), 1.0, true) {
+            let direction = Vector3::new(
+                (u as f64 - intrinsics.cx) / intrinsics.fx,
+                (v as f64 - intrinsics.cy) / intrinsics.fy,
+                1.0,
+            );
+            if let Some(z) =
+                object.mesh().cast_ray(&object_in_camera, &Ray::new(Point3::origin(), direction), 1.0, true)
+            {
                 depth[v * w + u] = (z * 1000.0).round() as u16;
                 mask[v * w + u] = true;
             }
@@ -155,7 +161,11 @@ fn bench_own(c: &mut Criterion) {
     let config = IcpConfig::default();
     if let Ok(result) = register(&scene.view, &target, &guess, &config) {
         let (rot, trans) = pose_error(&result.target_from_source, &scene.object_from_camera);
-        println!("RESULT own_hammer_view src={} status={:?} rot_err_deg={rot:.4} trans_err_mm={trans:.3}", scene.view.len(), result.status);
+        println!(
+            "RESULT own_hammer_view src={} status={:?} rot_err_deg={rot:.4} trans_err_mm={trans:.3}",
+            scene.view.len(),
+            result.status
+        );
     }
     c.bench_function("icp/own_hammer_view_vs_50k/threads_1", |b| {
         b.iter(|| pool.install(|| black_box(register(&scene.view, &target, &guess, &config))))
@@ -185,7 +195,9 @@ fn bench_own(c: &mut Criterion) {
     c.bench_function("fusion/integrate_view_with_normals/threads_1", |b| {
         b.iter_batched(
             || seeded.clone(),
-            |mut model| pool.install(|| black_box(model.integrate_view(&scene.view, &scene.object_from_camera).is_ok())),
+            |mut model| {
+                pool.install(|| black_box(model.integrate_view(&scene.view, &scene.object_from_camera).is_ok()))
+            },
             BatchSize::LargeInput,
         )
     });

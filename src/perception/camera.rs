@@ -54,8 +54,7 @@ struct CameraJson {
 
 /// Parses a camera description (see the module docs).
 pub fn parse_camera_json(text: &str) -> Result<CameraConfig> {
-    let json: CameraJson =
-        serde_json::from_str(text).map_err(|e| Error::InvalidConfig(format!("camera JSON: {e}")))?;
+    let json: CameraJson = serde_json::from_str(text).map_err(|e| Error::InvalidConfig(format!("camera JSON: {e}")))?;
     let (fx, fy, cx, cy) = match (json.fx, json.fy, json.cx, json.cy, &json.k) {
         (Some(fx), Some(fy), Some(cx), Some(cy), _) => (fx, fy, cx, cy),
         (_, _, _, _, Some(k)) if k.len() == 9 => (k[0], k[4], k[2], k[5]),

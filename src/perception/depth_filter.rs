@@ -7,7 +7,7 @@ use super::view_normals::estimate_view_normals;
 use crate::cloud::PointCloud;
 use crate::{Error, Result};
 use nalgebra::Point3;
-use opencv::core::{Mat, MatTraitConstManual, Point, Scalar, BORDER_DEFAULT, BORDER_REPLICATE};
+use opencv::core::{BORDER_DEFAULT, BORDER_REPLICATE, Mat, MatTraitConstManual, Point, Scalar};
 use opencv::imgproc;
 
 /// OpenCV's edge-preserving bilateral filter, run on depth in metres (32-bit float).
@@ -52,7 +52,12 @@ pub struct DepthFilter {
 
 impl Default for DepthFilter {
     fn default() -> Self {
-        Self { min_depth_m: 0.3, max_depth_m: 4.5, flying_pixel_ratio: Some(0.03), smoothing: Smoothing::Median { kernel: 3 } }
+        Self {
+            min_depth_m: 0.3,
+            max_depth_m: 4.5,
+            flying_pixel_ratio: Some(0.03),
+            smoothing: Smoothing::Median { kernel: 3 },
+        }
     }
 }
 
@@ -67,7 +72,10 @@ fn to_vec<T: opencv::core::DataType + Copy>(mat: &Mat, context: &str) -> Result<
 /// Applies `filter` to the frame's raw depth; returns raw depth units (0 = no reading).
 pub fn filter_depth(frame: &DepthFrame, filter: &DepthFilter) -> Result<Vec<u16>> {
     if !(filter.min_depth_m.is_finite() && filter.max_depth_m > filter.min_depth_m) {
-        return Err(Error::InvalidConfig(format!("depth range {}..{} m is empty", filter.min_depth_m, filter.max_depth_m)));
+        return Err(Error::InvalidConfig(format!(
+            "depth range {}..{} m is empty",
+            filter.min_depth_m, filter.max_depth_m
+        )));
     }
     let rows = frame.intrinsics.height as i32;
     let cols = frame.intrinsics.width as i32;

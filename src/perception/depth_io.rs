@@ -7,7 +7,7 @@
 use super::{CameraIntrinsics, DepthFrame};
 use crate::geometry::Pose;
 use crate::{Error, Result};
-use opencv::core::{Mat, MatTraitConst, MatTraitConstManual, Vector, CV_16U, CV_8U};
+use opencv::core::{CV_8U, CV_16U, Mat, MatTraitConst, MatTraitConstManual, Vector};
 use opencv::imgcodecs;
 use std::path::Path;
 
@@ -38,10 +38,8 @@ fn decode(path: &Path) -> Result<Mat> {
 }
 
 fn values<T: opencv::core::DataType + Copy>(image: &Mat, path: &Path) -> Result<RawImage<T>> {
-    let data = image
-        .data_typed::<T>()
-        .map_err(|e| Error::file(path, format!("cannot access the pixels: {e}")))?
-        .to_vec();
+    let data =
+        image.data_typed::<T>().map_err(|e| Error::file(path, format!("cannot access the pixels: {e}")))?.to_vec();
     Ok(RawImage { width: image.cols() as u32, height: image.rows() as u32, data })
 }
 

@@ -78,9 +78,8 @@ impl FusedModel {
 
     /// Averages a cloud already in the object frame, with normals, into the model.
     pub fn integrate(&mut self, cloud_object: &PointCloud) -> Result<FusionReport> {
-        let normals = cloud_object
-            .normals()
-            .ok_or_else(|| Error::InvalidCloud("fusion needs a cloud with normals".into()))?;
+        let normals =
+            cloud_object.normals().ok_or_else(|| Error::InvalidCloud("fusion needs a cloud with normals".into()))?;
         let mut report = FusionReport::default();
         let size = self.config.voxel_m;
         for (p, n) in cloud_object.points().iter().zip(normals) {

@@ -8,7 +8,7 @@
 //! p = plane.project(p̃), α = angle_of(plane.project_direction(R⁻¹ e_x)).
 
 use super::IcpResult;
-use crate::geometry::{angle_of, PlanarGrasp, Pose, SlidingPlane};
+use crate::geometry::{PlanarGrasp, Pose, SlidingPlane, angle_of};
 use nalgebra::{Point3, Vector3};
 
 /// The current grasp as measured, with its uncertainty.

@@ -16,7 +16,7 @@
 //! no convergence within the iteration budget.
 
 use super::voxel_index::VoxelIndex;
-use crate::cloud::{estimate_normals, voxel_downsample, PointCloud};
+use crate::cloud::{PointCloud, estimate_normals, voxel_downsample};
 use crate::geometry::Pose;
 use crate::{Error, Result};
 use nalgebra::{Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
@@ -42,7 +42,13 @@ pub struct IcpTargetConfig {
 
 impl Default for IcpTargetConfig {
     fn default() -> Self {
-        Self { fine_cell_m: 0.004, fine_voxel_m: 0.0, coarse_voxel_m: 0.005, normal_neighbours: 20, normal_radius_m: 0.01 }
+        Self {
+            fine_cell_m: 0.004,
+            fine_voxel_m: 0.0,
+            coarse_voxel_m: 0.005,
+            normal_neighbours: 20,
+            normal_radius_m: 0.01,
+        }
     }
 }
 
@@ -63,7 +69,8 @@ impl IcpTarget {
                 model.clone().with_normals(normals)?
             }
         };
-        let fine_model = if config.fine_voxel_m > 0.0 { voxel_downsample(&model, config.fine_voxel_m) } else { model.clone() };
+        let fine_model =
+            if config.fine_voxel_m > 0.0 { voxel_downsample(&model, config.fine_voxel_m) } else { model.clone() };
         let fine_normals = fine_model.normals().ok_or_else(|| Error::InvalidCloud("model has no normals".into()))?;
         let fine = VoxelIndex::new(fine_model.points(), fine_normals, config.fine_cell_m)?;
         let down = voxel_downsample(&model, config.coarse_voxel_m);
@@ -197,14 +204,14 @@ pub fn register(
 ) -> Result<IcpResult> {
     config.validate()?;
     let coarse_source = voxel_downsample(source, config.coarse_source_voxel_m);
-    let fine_source =
-        if config.fine_source_voxel_m > 0.0 { voxel_downsample(source, config.fine_source_voxel_m) } else { source.clone() };
-    let mut pose = *initial_target_from_source;
-    let coarse = Stage {
-        index: &target.coarse,
-        radius: config.max_correspondence_m,
-        kernel: 3.0 * config.kernel_scale_m,
+    let fine_source = if config.fine_source_voxel_m > 0.0 {
+        voxel_downsample(source, config.fine_source_voxel_m)
+    } else {
+        source.clone()
     };
+    let mut pose = *initial_target_from_source;
+    let coarse =
+        Stage { index: &target.coarse, radius: config.max_correspondence_m, kernel: 3.0 * config.kernel_scale_m };
     let (_, coarse_iterations, _) = coarse.run(coarse_source.points(), &mut pose, config);
     let fine = Stage { index: &target.fine, radius: config.fine_correspondence_m, kernel: config.kernel_scale_m };
     let (sums, fine_iterations, converged) = fine.run(fine_source.points(), &mut pose, config);

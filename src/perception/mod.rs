@@ -1,4 +1,54 @@
-//! Perception: depth frames to an object model fused by ICP, and the grasp estimate.
+//! Perception: depth frames to an object model fused by ICP, and the grasp estimate (the visual
+//! feedback of sections IV-VI: after each push the loop measures where the object now sits in the
+//! hand instead of trusting the planned motion).
+//!
+//! # A guide
+//!
+//! **1. Read a frame.** A [`DepthFrame`] is a 16-bit depth image, its [`CameraIntrinsics`] and the
+//! camera's pose in the robot base frame. Files: [`read_depth_frame`] / [`write_depth_png`]
+//! (16-bit PNG, raw units, 0 = no reading; OpenCV decodes, and an 8-bit, corrupt or truncated file
+//! is an [`crate::Error::File`]), [`read_camera_json`] (fx/fy/cx/cy or ROS `K`/`k`, `depth_scale`
+//! in metres per unit, default 0.001, or the TUM `depth_factor` in units per metre, and the
+//! optional `camera_in_world` pose; format in the `camera` module docs), [`read_mask_png`].
+//!
+//! **2. Filter and back-project.** [`filter_depth`] applies a [`DepthFilter`]: range limits, OpenCV
+//! `medianBlur` (16-bit, 3 or 5) or `bilateralFilter` (on metres, 32-bit float), and flying-pixel
+//! removal at depth edges (OpenCV dilate/erode of the 3×3 neighbourhood). Holes are never filled.
+//! [`back_project`] turns the readings into points in the optical frame (x right, y down, z
+//! forward, metres). [`depth_view_cloud`] does both plus a mask and normals facing the camera: the
+//! segmented partial view the planner can start from when the object is given as a depth image.
+//!
+//! **3. Segment.** [`segment_object`] removes the table (RANSAC + least-squares [`fit_plane`],
+//! seeded, optionally constrained to a known up direction), the robot's own bodies at their
+//! current poses ([`remove_robot`], parry shapes plus a margin, like `realtime_urdf_filter`), and
+//! crops to a [`CropRegion`] around the grasp.
+//!
+//! **4. Register.** Build an [`IcpTarget`] from the object model once per model update, then
+//! [`register`] each frame's object cloud to it from the controller's expected motion. The
+//! [`IcpResult`] carries `target_from_source`, iterations, inlier ratio, RMSE, a conditioning
+//! figure and an [`IcpStatus`]: only `Converged` may be trusted; `Degenerate` (a plane, a slide
+//! along a symmetry axis), `InsufficientOverlap` and `NotConverged` mean "re-observe". Motions the
+//! geometry cannot observe keep the guess (truncated pseudo-inverse) instead of drifting.
+//! Nearest neighbours come from [`VoxelIndex`], a dense cell-ordered grid: on the peer scene it
+//! answers the bounded queries about 10× faster than the hashed [`crate::cloud::SpatialGrid`].
+//!
+//! **5. Fuse.** [`FusedModel`] averages registered views into voxels in the object frame (points,
+//! normals, counts) with a hard bound on voxels: a full model refuses new voxels and says so in
+//! the [`FusionReport`], so what was hidden at the start becomes known after pushes (section VI).
+//!
+//! **6. Estimate the grasp.** [`estimate_grasp`] turns the registered object pose and the
+//! fingertip pose (forward kinematics) into c = <p, α> in a [`crate::geometry::SlidingPlane`], with
+//! a position and angle uncertainty from the registration (infinite when degenerate).
+//!
+//! # Frames
+//! Views are in the camera's optical frame; the model and the sliding plane in the object frame;
+//! `target_from_source` of a view registered to the model is `object_from_camera`, so
+//! `object_in_world = camera_in_world · target_from_source⁻¹`.
+//!
+//! # Speed
+//! `benches/perception.rs` (criterion) and `tools/bench_icp_peers.sh` (the side-by-side table with
+//! small_gicp, Open3D and KISS-ICP on the same exported clouds) measure it; the numbers are in the
+//! project README.
 
 mod camera;
 mod depth_filter;
@@ -11,13 +61,15 @@ mod segment;
 mod view_normals;
 mod voxel_index;
 
-pub use camera::{parse_camera_json, read_camera_json, CameraConfig};
-pub use depth_filter::{back_project, depth_view_cloud, filter_depth, BilateralFilter, DepthFilter, Smoothing};
-pub use depth_io::{read_depth_frame, read_depth_png, read_mask_png, write_depth_png, RawImage};
+pub use camera::{CameraConfig, parse_camera_json, read_camera_json};
+pub use depth_filter::{BilateralFilter, DepthFilter, Smoothing, back_project, depth_view_cloud, filter_depth};
+pub use depth_io::{RawImage, read_depth_frame, read_depth_png, read_mask_png, write_depth_png};
 pub use frame::{CameraIntrinsics, DepthFrame};
 pub use fusion::{FusedModel, FusionConfig, FusionReport};
-pub use grasp::{estimate_grasp, planar_grasp, GraspEstimate};
-pub use icp::{register, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig};
-pub use segment::{crop, fit_plane, remove_plane, remove_robot, segment_object, CropRegion, Plane, PlaneFit, RobotBody, Segmentation};
+pub use grasp::{GraspEstimate, estimate_grasp, planar_grasp};
+pub use icp::{IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, register};
+pub use segment::{
+    CropRegion, Plane, PlaneFit, RobotBody, Segmentation, crop, fit_plane, remove_plane, remove_robot, segment_object,
+};
 pub use view_normals::estimate_view_normals;
 pub use voxel_index::{IndexedPoint, VoxelIndex};

@@ -60,7 +60,8 @@ pub fn fit_plane(cloud: &PointCloud, fit: &PlaneFit) -> Option<(Plane, usize)> {
         return None;
     }
     let mut rng = ChaCha8Rng::seed_from_u64(fit.seed);
-    let count_inliers = |plane: &Plane| points.iter().filter(|p| plane.signed_distance(p).abs() <= fit.threshold_m).count();
+    let count_inliers =
+        |plane: &Plane| points.iter().filter(|p| plane.signed_distance(p).abs() <= fit.threshold_m).count();
     let mut best: Option<(Plane, usize)> = None;
     for _ in 0..fit.iterations {
         let pick = |rng: &mut ChaCha8Rng| points[rng.random_range(0..points.len())];

@@ -1,11 +1,11 @@
 //! Depth I/O and filtering: the real OpenNI2 frame, round trips, and clear errors on bad files.
 
+use inhand::Error;
 use inhand::geometry::Pose;
 use inhand::perception::{
-    back_project, depth_view_cloud, filter_depth, parse_camera_json, read_depth_frame, read_depth_png, read_mask_png,
-    write_depth_png, BilateralFilter, CameraIntrinsics, DepthFilter, DepthFrame, Smoothing,
+    BilateralFilter, CameraIntrinsics, DepthFilter, DepthFrame, Smoothing, back_project, depth_view_cloud,
+    filter_depth, parse_camera_json, read_depth_frame, read_depth_png, read_mask_png, write_depth_png,
 };
-use inhand::Error;
 use opencv::core::{Mat, MatTraitConstManual, Vector};
 use opencv::imgcodecs;
 use std::path::{Path, PathBuf};
@@ -42,7 +42,8 @@ fn real_openni2_frame_back_projects_every_reading_without_nan() {
 #[test]
 fn depth_png_round_trips_and_truncated_or_8_bit_files_are_clear_errors() {
     let dir = tempfile::tempdir().expect("a temp dir");
-    let intrinsics = CameraIntrinsics { width: 64, height: 48, fx: 50.0, fy: 50.0, cx: 32.0, cy: 24.0, depth_scale: 0.001 };
+    let intrinsics =
+        CameraIntrinsics { width: 64, height: 48, fx: 50.0, fy: 50.0, cx: 32.0, cy: 24.0, depth_scale: 0.001 };
     let depth: Vec<u16> = (0..64 * 48).map(|i| if i % 7 == 0 { 0 } else { 500 + i as u16 }).collect();
     let frame = DepthFrame::new(depth, intrinsics, Pose::identity(), 0.0).expect("a frame");
     let path = dir.path().join("depth.png");
@@ -81,7 +82,10 @@ fn camera_json_accepts_plain_fields_ros_k_tum_factor_and_extrinsics() {
     assert_eq!(plain.intrinsics.depth_scale, 0.001);
     assert!(plain.camera_in_world.is_none());
     let ros1 = parse_camera_json(r#"{"width":640,"height":480,"K":[572.9,0,320,0,542.7,240,0,0,1]}"#).expect("K");
-    assert_eq!((ros1.intrinsics.fx, ros1.intrinsics.fy, ros1.intrinsics.cx, ros1.intrinsics.cy), (572.9, 542.7, 320.0, 240.0));
+    assert_eq!(
+        (ros1.intrinsics.fx, ros1.intrinsics.fy, ros1.intrinsics.cx, ros1.intrinsics.cy),
+        (572.9, 542.7, 320.0, 240.0)
+    );
     let ros2 = parse_camera_json(
         r#"{"width":640,"height":480,"k":[500,0,320,0,500,240,0,0,1],"depth_factor":5000,
             "camera_in_world":{"translation":[0.5,0,0.8],"rotation_xyzw":[0,0,0,2]}}"#,
@@ -105,9 +109,12 @@ fn camera_json_accepts_plain_fields_ros_k_tum_factor_and_extrinsics() {
 
 /// A 40×30 frame: a flat background at 1 m with a 10×10 foreground square at 0.6 m.
 fn step_frame() -> DepthFrame {
-    let intrinsics = CameraIntrinsics { width: 40, height: 30, fx: 40.0, fy: 40.0, cx: 20.0, cy: 15.0, depth_scale: 0.001 };
+    let intrinsics =
+        CameraIntrinsics { width: 40, height: 30, fx: 40.0, fy: 40.0, cx: 20.0, cy: 15.0, depth_scale: 0.001 };
     let depth = (0..30usize)
-        .flat_map(|v| (0..40usize).map(move |u| if (10..20).contains(&u) && (10..20).contains(&v) { 600 } else { 1000 }))
+        .flat_map(|v| {
+            (0..40usize).map(move |u| if (10..20).contains(&u) && (10..20).contains(&v) { 600 } else { 1000 })
+        })
         .collect();
     DepthFrame::new(depth, intrinsics, Pose::identity(), 0.0).expect("a frame")
 }
@@ -122,7 +129,12 @@ fn flying_pixel_filter_drops_both_sides_of_a_depth_edge_and_range_limits_apply()
     assert_eq!(at(30, 5), 1000, "background kept");
     assert_eq!(at(10, 15), 0, "foreground edge pixel dropped");
     assert_eq!(at(9, 15), 0, "background pixel next to the edge dropped");
-    let near_only = DepthFilter { max_depth_m: 0.8, flying_pixel_ratio: None, smoothing: Smoothing::None, ..DepthFilter::default() };
+    let near_only = DepthFilter {
+        max_depth_m: 0.8,
+        flying_pixel_ratio: None,
+        smoothing: Smoothing::None,
+        ..DepthFilter::default()
+    };
     let depth = filter_depth(&frame, &near_only).expect("filters");
     assert_eq!(depth.iter().filter(|&&d| d != 0).count(), 100);
 }
@@ -149,7 +161,8 @@ fn median_and_bilateral_smoothing_remove_a_spike_but_never_fill_holes() {
 #[test]
 fn depth_view_cloud_keeps_the_masked_object_in_the_optical_frame_with_normals_facing_the_camera() {
     let frame = step_frame();
-    let mask: Vec<bool> = (0..30usize).flat_map(|v| (0..40usize).map(move |u| (12..18).contains(&u) && (12..18).contains(&v))).collect();
+    let mask: Vec<bool> =
+        (0..30usize).flat_map(|v| (0..40usize).map(move |u| (12..18).contains(&u) && (12..18).contains(&v))).collect();
     let filter = DepthFilter { smoothing: Smoothing::None, ..DepthFilter::default() };
     let view = depth_view_cloud(&frame, Some(&mask), &filter, 0.02).expect("a view");
     assert_eq!(view.len(), 36);

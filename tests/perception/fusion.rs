@@ -1,7 +1,7 @@
 //! Fusion: views from several angles cover more of the object than any single one.
 
 use super::render::{centre, view_cloud, ycb};
-use inhand::cloud::{sample_surface, MeshSampling, PointCloud, SpatialGrid};
+use inhand::cloud::{MeshSampling, PointCloud, SpatialGrid, sample_surface};
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Translation3, UnitQuaternion, Vector3};
 use inhand::parry3d::shape::TriMesh;
@@ -25,7 +25,8 @@ fn camera_pose(mesh: &TriMesh, yaw: f64) -> Pose {
 #[test]
 fn fusing_views_from_several_angles_covers_more_than_any_single_view() {
     let mesh = ycb("006_mustard_bottle");
-    let surface = sample_surface(&mesh, &MeshSampling { spacing: 0.003, max_points: 50_000, seed: 2 }).expect("a surface");
+    let surface =
+        sample_surface(&mesh, &MeshSampling { spacing: 0.003, max_points: 50_000, seed: 2 }).expect("a surface");
     let mut fused = FusedModel::new(FusionConfig::default()).expect("valid");
     let mut best_single: f64 = 0.0;
     for k in 0..4 {

@@ -1,17 +1,18 @@
 //! The grasp estimate recovers a simulated slip of the object in the hand.
 
 use super::render::{centre, view_cloud, ycb};
-use inhand::cloud::{sample_surface, MeshSampling};
-use inhand::geometry::{wrap_angle, Pose, SlidingPlane};
+use inhand::cloud::{MeshSampling, sample_surface};
+use inhand::geometry::{Pose, SlidingPlane, wrap_angle};
 use inhand::nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use inhand::perception::{
-    estimate_grasp, planar_grasp, register, CameraIntrinsics, IcpConfig, IcpTarget, IcpTargetConfig,
+    CameraIntrinsics, IcpConfig, IcpTarget, IcpTargetConfig, estimate_grasp, planar_grasp, register,
 };
 
 #[test]
 fn grasp_estimate_recovers_a_slip_within_two_millimetres_and_one_degree() {
     let mesh = ycb("048_hammer");
-    let model = sample_surface(&mesh, &MeshSampling { spacing: 0.0015, max_points: 60_000, seed: 4 }).expect("a surface");
+    let model =
+        sample_surface(&mesh, &MeshSampling { spacing: 0.0015, max_points: 60_000, seed: 4 }).expect("a surface");
     let target = IcpTarget::new(&model, &IcpTargetConfig::default()).expect("indexes");
     // The fingertip frame F in the world: closing axis z_F horizontal (world y), finger along
     // world −z (pointing down to the contact means x_F, towards the gripper base, is up).
@@ -21,8 +22,8 @@ fn grasp_estimate_recovers_a_slip_within_two_millimetres_and_one_degree() {
     );
     // The object held 4 cm from its bounding-box centre, its frame turned 20° about z_F.
     let c = centre(&mesh);
-    let object_in_fingertip_before: Pose =
-        UnitQuaternion::from_scaled_axis(Vector3::z() * 0.35) * Translation3::from(-(c.coords + Vector3::new(0.0, -0.04, 0.0)));
+    let object_in_fingertip_before: Pose = UnitQuaternion::from_scaled_axis(Vector3::z() * 0.35)
+        * Translation3::from(-(c.coords + Vector3::new(0.0, -0.04, 0.0)));
     // The camera, 0.6 m from the fingertip on the world −x side, looks along world +x.
     let camera_in_world = Pose::from_parts(
         Translation3::new(-0.1, 0.0, 0.3),
@@ -33,9 +34,11 @@ fn grasp_estimate_recovers_a_slip_within_two_millimetres_and_one_degree() {
     let object_in_fingertip_after = Translation3::new(-0.008, 0.0, 0.0) * slip * object_in_fingertip_before;
 
     let fingertip_in_object = object_in_fingertip_before.inverse();
-    let plane = SlidingPlane::new(fingertip_in_object * Point3::origin(), &(fingertip_in_object.rotation * Vector3::z()))
-        .expect("a plane");
-    let object_in_camera = |object_in_fingertip: &Pose| camera_in_world.inverse() * fingertip_in_world * object_in_fingertip;
+    let plane =
+        SlidingPlane::new(fingertip_in_object * Point3::origin(), &(fingertip_in_object.rotation * Vector3::z()))
+            .expect("a plane");
+    let object_in_camera =
+        |object_in_fingertip: &Pose| camera_in_world.inverse() * fingertip_in_world * object_in_fingertip;
     let before = object_in_camera(&object_in_fingertip_before);
     let after = object_in_camera(&object_in_fingertip_after);
     let view = view_cloud(&mesh, &after, CameraIntrinsics::kinect_v2());

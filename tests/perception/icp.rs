@@ -1,11 +1,11 @@
 //! ICP: recovers known motions of partial views, and says so when it cannot.
 
 use super::render::{centre, pose_error, view_cloud, ycb};
-use inhand::cloud::{sample_surface, MeshSampling, PointCloud};
+use inhand::cloud::{MeshSampling, PointCloud, sample_surface};
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use inhand::parry3d::shape::{Cylinder, TriMesh};
-use inhand::perception::{register, CameraIntrinsics, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig};
+use inhand::perception::{CameraIntrinsics, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, register};
 use inhand::sim::{ObjectModel, ProceduralShape};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -107,8 +107,8 @@ fn icp_reports_a_slide_along_a_cylinder_axis_as_degenerate() {
     let model = IcpTarget::new(&cylinder_cloud(200_000, 1, 0.2), &IcpTargetConfig::default()).expect("indexes");
     let view = cylinder_cloud(40_000, 2, 0.1);
     let slid = Pose::translation(0.0, 0.01, 0.0);
-    let result = register(&view.transformed(&slid), &model, &Pose::identity(), &IcpConfig::default())
-        .expect("valid config");
+    let result =
+        register(&view.transformed(&slid), &model, &Pose::identity(), &IcpConfig::default()).expect("valid config");
     assert_eq!(result.status, IcpStatus::Degenerate, "{result:?}");
 }
 
@@ -146,11 +146,8 @@ fn icp_registers_the_peer_benchmark_scene_within_a_tenth_degree_and_half_millime
         * UnitQuaternion::from_scaled_axis(Vector3::new(1.0, 2.0, 3.0).normalize() * 5f64.to_radians());
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let noise = Normal::new(0.0, 0.001).expect("a valid sigma");
-    let source: Vec<Point3<f64>> = base
-        .points()
-        .iter()
-        .map(|p| truth_motion * p + Vector3::from_fn(|_, _| noise.sample(&mut rng)))
-        .collect();
+    let source: Vec<Point3<f64>> =
+        base.points().iter().map(|p| truth_motion * p + Vector3::from_fn(|_, _| noise.sample(&mut rng))).collect();
     let source = PointCloud::new(source, None).expect("finite");
     // The model has no normals, like the exported peer clouds: the target estimates them.
     let bare = PointCloud::new(model.points().to_vec(), None).expect("finite");

@@ -1,11 +1,11 @@
 //! A test-only pinhole depth camera: casts one parry ray per pixel at a mesh, writes millimetres.
 
-use inhand::cloud::{load_mesh, PointCloud};
+use inhand::cloud::{PointCloud, load_mesh};
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Point3, Vector3};
 use inhand::parry3d::query::{Ray, RayCast};
 use inhand::parry3d::shape::TriMesh;
-use inhand::perception::{back_project, CameraIntrinsics, DepthFrame};
+use inhand::perception::{CameraIntrinsics, DepthFrame, back_project};
 use std::path::PathBuf;
 
 /// A YCB mesh from the shared data folder.
@@ -37,7 +37,11 @@ pub(super) fn render(mesh: &TriMesh, object_in_camera: &Pose, intrinsics: Camera
     let clamp = |x: f64, n: usize| x.clamp(0.0, n as f64 - 1.0) as usize;
     for v in clamp(v_range.0 - 1.0, h)..=clamp(v_range.1 + 1.0, h) {
         for u in clamp(u_range.0 - 1.0, w)..=clamp(u_range.1 + 1.0, w) {
-            let direction = Vector3::new((u as f64 - intrinsics.cx) / intrinsics.fx, (v as f64 - intrinsics.cy) / intrinsics.fy, 1.0);
+            let direction = Vector3::new(
+                (u as f64 - intrinsics.cx) / intrinsics.fx,
+                (v as f64 - intrinsics.cy) / intrinsics.fy,
+                1.0,
+            );
             let ray = Ray::new(Point3::origin(), direction);
             // The ray's z component is 1, so the time of impact is the depth in metres.
             if let Some(z) = mesh.cast_ray(object_in_camera, &ray, 10.0, true) {

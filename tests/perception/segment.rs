@@ -4,7 +4,7 @@ use inhand::cloud::PointCloud;
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Point3, Vector3};
 use inhand::parry3d::shape::{Cuboid, SharedShape};
-use inhand::perception::{crop, fit_plane, segment_object, CropRegion, PlaneFit, RobotBody, Segmentation};
+use inhand::perception::{CropRegion, PlaneFit, RobotBody, Segmentation, crop, fit_plane, segment_object};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -78,7 +78,8 @@ fn table_fit_is_deterministic_and_refuses_tilted_faces_when_up_is_known() {
     assert!(inliers >= 10_000);
     assert_eq!(fit_plane(&scene.cloud, &fit), Some((plane, inliers)));
     // Only the cube's vertical side: with up = z no admissible plane exists.
-    let side: Vec<Point3<f64>> = (0..400).map(|i| Point3::new((i % 20) as f64 * 0.002, -0.03, 0.07 + (i / 20) as f64 * 0.002)).collect();
+    let side: Vec<Point3<f64>> =
+        (0..400).map(|i| Point3::new((i % 20) as f64 * 0.002, -0.03, 0.07 + (i / 20) as f64 * 0.002)).collect();
     let side = PointCloud::new(side, None).expect("finite");
     assert_eq!(fit_plane(&side, &fit), None);
     assert!(fit_plane(&side, &PlaneFit::default()).is_some());
@@ -87,7 +88,8 @@ fn table_fit_is_deterministic_and_refuses_tilted_faces_when_up_is_known() {
 #[test]
 fn box_crop_keeps_points_inside_the_oriented_box() {
     let scene = scene();
-    let region = CropRegion::Box { pose: Pose::translation(0.4, 0.0, 0.05), half_extents_m: Vector3::new(0.01, 0.2, 0.01) };
+    let region =
+        CropRegion::Box { pose: Pose::translation(0.4, 0.0, 0.05), half_extents_m: Vector3::new(0.01, 0.2, 0.01) };
     let kept = crop(&scene.cloud, &region).expect("the clutter is inside");
     assert_eq!(kept.len(), 50);
     let nowhere = CropRegion::Sphere { centre: Point3::new(5.0, 5.0, 5.0), radius_m: 0.1 };
