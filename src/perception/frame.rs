@@ -78,6 +78,6 @@ impl DepthFrame {
             return None;
         }
         let raw = self.depth[(v * self.intrinsics.width + u) as usize];
-        (raw != 0).then(|| raw as f64 * self.intrinsics.depth_scale)
+        (raw != 0).then_some(raw as f64 * self.intrinsics.depth_scale)
     }
 }

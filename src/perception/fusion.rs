@@ -59,8 +59,8 @@ pub struct FusedModel {
 impl FusedModel {
     /// An empty model.
     pub fn new(config: FusionConfig) -> Result<Self> {
-        let valid = config.voxel_m.is_finite() && config.voxel_m > 0.0 && config.max_voxels > 0;
-        if !valid || !(config.normal_radius_m.is_finite() && config.normal_radius_m > 0.0) {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !(positive(config.voxel_m) && positive(config.normal_radius_m) && config.max_voxels > 0) {
             return Err(Error::InvalidConfig(format!("unusable fusion configuration {config:?}")));
         }
         Ok(Self { config, voxels: HashMap::new() })

@@ -301,10 +301,10 @@ impl Stage<'_> {
                     let denom = sigma2 + r * r;
                     let w = sigma2 * sigma2 / (denom * denom);
                     let mut k = 0;
-                    for row in 0..6 {
-                        let wj = w * j[row];
-                        for col in row..6 {
-                            s[k] += wj * j[col];
+                    for (row, &j_row) in j.iter().enumerate() {
+                        let wj = w * j_row;
+                        for &j_col in &j[row..] {
+                            s[k] += wj * j_col;
                             k += 1;
                         }
                         s[21 + row] += wj * r;
@@ -364,7 +364,7 @@ fn solve(sums: &Sums, span: f64) -> Option<Vector6<f64>> {
     let g = Vector6::from_column_slice(&sums[21..27]).component_mul(&unscale);
     let eigen = scaled_hessian(sums, span).symmetric_eigen();
     let largest = eigen.eigenvalues.max();
-    if !(largest > 0.0) {
+    if largest.is_nan() || largest <= 0.0 {
         return None;
     }
     let mut step_scaled = Vector6::zeros();

@@ -47,8 +47,23 @@
 //!
 //! # Speed
 //! `benches/perception.rs` (criterion) and `tools/bench_icp_peers.sh` (the side-by-side table with
-//! small_gicp, Open3D and KISS-ICP on the same exported clouds) measure it; the numbers are in the
-//! project README.
+//! small_gicp, Open3D and KISS-ICP on the same exported clouds: `bench_peers.py --shape depthview
+//! --trans-m 0.01`, a 4,700-point Kinect v2 view of a hammer against a 50,000-point model, guess
+//! = identity, 5° and 1 cm off) measure it. Measured on the 2-core development machine while other
+//! builds ran (registration only, structures built; median ms, final rotation / translation error):
+//!
+//! | | 1 thread | 2 threads | error |
+//! |---|---|---|---|
+//! | **ours**, point-to-plane | 7.6 | 7.5 | 0.024°, 0.175 mm |
+//! | small_gicp GICP | 26.2 | 25.9 | 0.055°, 0.120 mm |
+//! | small_gicp point-to-plane | 69.9 | 40.0 | 0.029°, 0.169 mm |
+//! | Open3D point-to-plane | 68.0 | 72.0 | 0.021°, 0.166 mm |
+//! | KISS-ICP | 234 | 207 | 0.060°, 0.460 mm |
+//!
+//! (On a quieter machine earlier: ours 5.5-7 ms, small_gicp GICP 21 ms, point-to-plane 57 ms.)
+//! Other frame costs, 1 thread: filtering + back-projection of a 512×424 frame ≈ 1.2 ms; fusion of
+//! one view including its normals ≈ 6 ms; 4,900 bounded nearest-neighbour queries ≈ 1.3 ms with
+//! [`VoxelIndex`] against ≈ 16 ms with the hashed `SpatialGrid`.
 
 mod camera;
 mod depth_filter;

@@ -49,7 +49,7 @@ fn smallest_eigenvector(a: &Matrix3<f64>) -> Option<Vector3<f64>> {
     let q = a.trace() / 3.0;
     let diagonal = (a[(0, 0)] - q).powi(2) + (a[(1, 1)] - q).powi(2) + (a[(2, 2)] - q).powi(2);
     let p = ((diagonal + 2.0 * off) / 6.0).sqrt();
-    if !(p > 1e-300) {
+    if p.is_nan() || p <= 1e-300 {
         return None;
     }
     let b = (a - Matrix3::identity() * q) / p;
@@ -73,7 +73,7 @@ mod tests {
         let rotation = nalgebra::Rotation3::from_scaled_axis(Vector3::new(0.3, -0.7, 0.2));
         let a = rotation * Matrix3::from_diagonal(&Vector3::new(4.0, 1e-4, 0.5)) * rotation.transpose();
         let expected = rotation * Vector3::y();
-        let found = smallest_eigenvector(&a).unwrap();
+        let found = smallest_eigenvector(&a).expect("distinct eigenvalues");
         assert!(found.dot(&expected).abs() > 1.0 - 1e-9, "{found} vs {expected}");
         assert!(smallest_eigenvector(&Matrix3::identity()).is_none());
     }

@@ -148,10 +148,8 @@ impl VoxelIndex {
         let reach = (radius / h).ceil() as i64;
         let centre = fractional.map(|f| f.floor() as i64);
         // Reject queries whose reach does not touch the grid at all.
-        for a in 0..3 {
-            if centre[a] + reach < 0 || centre[a] - reach >= self.dims[a] as i64 {
-                return None;
-            }
+        if (0..3).any(|a| centre[a] + reach < 0 || centre[a] - reach >= self.dims[a] as i64) {
+            return None;
         }
         let mut best: Option<(u32, f64)> = None;
         let mut best_d2 = radius * radius;
@@ -235,7 +233,7 @@ mod tests {
             })
             .collect();
         let normals = vec![Vector3::z(); points.len()];
-        let index = VoxelIndex::new(&points, &normals, 0.004).unwrap();
+        let index = VoxelIndex::new(&points, &normals, 0.004).expect("valid input");
         for (q, radius) in [
             (Point3::new(0.01, 0.02, 0.0), 0.003),
             (Point3::new(-0.05, 0.03, 0.01), 0.03),
