@@ -37,6 +37,14 @@ fn real_openni2_frame_back_projects_every_reading_without_nan() {
     let filtered = filter_depth(&frame, &DepthFilter::default()).expect("filters");
     let kept = filtered.iter().filter(|&&d| d != 0).count();
     assert!(kept < expected && kept > expected * 8 / 10, "kept {kept} of {expected}");
+    // The segmented view of a central 80×80 window: camera-facing unit normals, no NaN.
+    let mask: Vec<bool> =
+        (0..480usize).flat_map(|v| (0..640usize).map(move |u| (280..360).contains(&u) && (200..280).contains(&v))).collect();
+    let view = depth_view_cloud(&frame, Some(&mask), &DepthFilter::default(), 0.02).expect("a view");
+    assert!(view.len() > 1000 && view.len() <= 6400);
+    for (p, n) in view.points().iter().zip(view.normals().expect("normals")) {
+        assert!((n.norm() - 1.0).abs() < 1e-9 && n.dot(&p.coords) <= 0.0, "normal {n} at {p}");
+    }
 }
 
 #[test]

@@ -180,3 +180,33 @@ fn icp_refuses_an_unusable_configuration() {
     let config = IcpConfig { max_correspondence_m: -1.0, ..IcpConfig::default() };
     assert!(register(&cloud, &target, &Pose::identity(), &config).is_err());
 }
+
+#[test]
+fn icp_with_robust_kernel_ignores_outliers_near_the_object() {
+    let mesh = ycb("048_hammer");
+    let pose = object_in_camera(&mesh, Vector3::new(-1.0, 0.2, 0.1), 0.6);
+    let view = view_cloud(&mesh, &pose, CameraIntrinsics::kinect_v2());
+    // 20 % of the view again as clutter: points pushed 4-20 mm towards the camera.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let offset = rand_distr::Uniform::new(0.004, 0.02).expect("a range");
+    let mut points = view.points().to_vec();
+    points.extend(view.points().iter().step_by(5).map(|p| p - p.coords.normalize() * offset.sample(&mut rng)));
+    let cluttered = PointCloud::new(points, None).expect("finite");
+    let truth = pose.inverse();
+    let result = register(&cluttered, &model_of(&mesh), &disturbed(&truth, 5.0, 0.01), &IcpConfig::default())
+        .expect("valid config");
+    let (rot, trans) = pose_error(&result.target_from_source, &truth);
+    assert_eq!(result.status, IcpStatus::Converged, "{result:?}");
+    assert!(rot < 0.5 && trans < 1.0, "error {rot}° {trans} mm, {result:?}");
+}
+
+#[test]
+fn icp_reports_not_converged_when_the_budget_runs_out() {
+    let mesh = ycb("048_hammer");
+    let pose = object_in_camera(&mesh, Vector3::new(-1.0, 0.2, 0.1), 0.6);
+    let view = view_cloud(&mesh, &pose, CameraIntrinsics::kinect_v2());
+    let config = IcpConfig { max_iterations: 1, ..IcpConfig::default() };
+    let result = register(&view, &model_of(&mesh), &disturbed(&pose.inverse(), 5.0, 0.01), &config).expect("valid");
+    assert_eq!(result.status, IcpStatus::NotConverged, "{result:?}");
+    assert!(!result.converged);
+}
