@@ -21,6 +21,7 @@ use crate::geometry::Pose;
 use crate::{Error, Result};
 use nalgebra::{Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
 use rayon::prelude::*;
+use std::borrow::Cow;
 
 /// Source points per reduction chunk (fixed, so sums are identical for any thread count).
 const CHUNK: usize = 256;
@@ -205,9 +206,9 @@ pub fn register(
     config.validate()?;
     let coarse_source = voxel_downsample(source, config.coarse_source_voxel_m);
     let fine_source = if config.fine_source_voxel_m > 0.0 {
-        voxel_downsample(source, config.fine_source_voxel_m)
+        Cow::Owned(voxel_downsample(source, config.fine_source_voxel_m))
     } else {
-        source.clone()
+        Cow::Borrowed(source)
     };
     let mut pose = *initial_target_from_source;
     let coarse =
