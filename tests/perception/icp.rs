@@ -1,11 +1,11 @@
 //! ICP: recovers known motions of partial views, and says so when it cannot.
 
 use super::render::{centre, pose_error, view_cloud, ycb};
-use inhand::cloud::{sample_surface, MeshSampling, PointCloud};
+use inhand::cloud::{MeshSampling, PointCloud, sample_surface};
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use inhand::parry3d::shape::{Cylinder, TriMesh};
-use inhand::perception::{register, CameraIntrinsics, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig};
+use inhand::perception::{CameraIntrinsics, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, register};
 use inhand::sim::{ObjectModel, ProceduralShape};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -107,8 +107,8 @@ fn icp_reports_a_slide_along_a_cylinder_axis_as_degenerate() {
     let model = IcpTarget::new(&cylinder_cloud(200_000, 1, 0.2), &IcpTargetConfig::default()).expect("indexes");
     let view = cylinder_cloud(40_000, 2, 0.1);
     let slid = Pose::translation(0.0, 0.01, 0.0);
-    let result = register(&view.transformed(&slid), &model, &Pose::identity(), &IcpConfig::default())
-        .expect("valid config");
+    let result =
+        register(&view.transformed(&slid), &model, &Pose::identity(), &IcpConfig::default()).expect("valid config");
     assert_eq!(result.status, IcpStatus::Degenerate, "{result:?}");
 }
 
@@ -146,11 +146,8 @@ fn icp_registers_the_peer_benchmark_scene_within_a_tenth_degree_and_half_millime
         * UnitQuaternion::from_scaled_axis(Vector3::new(1.0, 2.0, 3.0).normalize() * 5f64.to_radians());
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let noise = Normal::new(0.0, 0.001).expect("a valid sigma");
-    let source: Vec<Point3<f64>> = base
-        .points()
-        .iter()
-        .map(|p| truth_motion * p + Vector3::from_fn(|_, _| noise.sample(&mut rng)))
-        .collect();
+    let source: Vec<Point3<f64>> =
+        base.points().iter().map(|p| truth_motion * p + Vector3::from_fn(|_, _| noise.sample(&mut rng))).collect();
     let source = PointCloud::new(source, None).expect("finite");
     // The model has no normals, like the exported peer clouds: the target estimates them.
     let bare = PointCloud::new(model.points().to_vec(), None).expect("finite");
@@ -182,4 +179,34 @@ fn icp_refuses_an_unusable_configuration() {
     let target = IcpTarget::new(&cloud, &IcpTargetConfig::default()).expect("indexes");
     let config = IcpConfig { max_correspondence_m: -1.0, ..IcpConfig::default() };
     assert!(register(&cloud, &target, &Pose::identity(), &config).is_err());
+}
+
+#[test]
+fn icp_with_robust_kernel_ignores_outliers_near_the_object() {
+    let mesh = ycb("048_hammer");
+    let pose = object_in_camera(&mesh, Vector3::new(-1.0, 0.2, 0.1), 0.6);
+    let view = view_cloud(&mesh, &pose, CameraIntrinsics::kinect_v2());
+    // 20 % of the view again as clutter: points pushed 4-20 mm towards the camera.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let offset = rand_distr::Uniform::new(0.004, 0.02).expect("a range");
+    let mut points = view.points().to_vec();
+    points.extend(view.points().iter().step_by(5).map(|p| p - p.coords.normalize() * offset.sample(&mut rng)));
+    let cluttered = PointCloud::new(points, None).expect("finite");
+    let truth = pose.inverse();
+    let result = register(&cluttered, &model_of(&mesh), &disturbed(&truth, 5.0, 0.01), &IcpConfig::default())
+        .expect("valid config");
+    let (rot, trans) = pose_error(&result.target_from_source, &truth);
+    assert_eq!(result.status, IcpStatus::Converged, "{result:?}");
+    assert!(rot < 0.5 && trans < 1.0, "error {rot}° {trans} mm, {result:?}");
+}
+
+#[test]
+fn icp_reports_not_converged_when_the_budget_runs_out() {
+    let mesh = ycb("048_hammer");
+    let pose = object_in_camera(&mesh, Vector3::new(-1.0, 0.2, 0.1), 0.6);
+    let view = view_cloud(&mesh, &pose, CameraIntrinsics::kinect_v2());
+    let config = IcpConfig { max_iterations: 1, ..IcpConfig::default() };
+    let result = register(&view, &model_of(&mesh), &disturbed(&pose.inverse(), 5.0, 0.01), &config).expect("valid");
+    assert_eq!(result.status, IcpStatus::NotConverged, "{result:?}");
+    assert!(!result.converged);
 }
