@@ -68,7 +68,10 @@ impl Default for PerceptionConfig {
             table_threshold_m: 0.006,
             robot_margin_m: 0.006,
             crop_radius_m: 0.3,
-            icp: IcpConfig::default(),
+            // Elongated round objects (a bottle's body) are weakly conditioned along their axis,
+            // their ends still fix it: accept a lower conditioning than the library's default,
+            // which still refuses a plane (≈ 2e-4).
+            icp: IcpConfig { min_conditioning: 6e-4, ..IcpConfig::default() },
             icp_target: IcpTargetConfig::default(),
             fusion: FusionConfig::default(),
             motion_hypotheses: vec![1.0, 0.6, 1.4, 0.25, 1.8, 0.0],
@@ -175,20 +178,14 @@ impl GraspEstimator {
             let object_in_world = robot.fingertip_in_world * expected_object_in_fingertip;
             return self.fuse(&view_world, object_in_world, robot, None);
         };
-        let mut best: Option<IcpResult> = None;
+        let mut results = Vec::with_capacity(guesses.len());
         for guess in guesses {
             let guess_world = robot.fingertip_in_world * guess;
-            let result = register(&view_world, target, &guess_world.inverse(), &self.config.icp)?;
-            let better = match &best {
-                None => true,
-                Some(b) => (result.converged, -result.rmse) > (b.converged, -b.rmse),
-            };
-            if better {
-                best = Some(result);
-            }
+            results.push(register(&view_world, target, &guess_world.inverse(), &self.config.icp)?);
         }
-        let Some(result) = best.filter(|r| r.status == IcpStatus::Converged) else {
-            let status = best.map_or("no guess".to_string(), |r| format!("{:?}", r.status));
+        let expected_world = robot.fingertip_in_world * expected_object_in_fingertip;
+        let Some(result) = most_plausible(&results, &expected_world) else {
+            let status = results.first().map_or("no guess".to_string(), |r| format!("{:?}", r.status));
             return Ok(Observation::Failed(format!("registration not trusted ({status})")));
         };
         let object_in_world = result.target_from_source.inverse();
@@ -224,6 +221,27 @@ impl GraspEstimator {
         Ok(Observation::Estimated(Estimate { grasp, object_in_world, registration, model_points: model.len() }))
     }
 }
+
+/// Among converged registrations, those that fit about as well as the best (RMSE within
+/// [`SIMILAR_FIT`]) are equally good explanations of the view (a slide along a nearly symmetric
+/// object); of those, the one closest to the expected object pose wins.
+fn most_plausible(results: &[IcpResult], expected_object_in_world: &Pose) -> Option<IcpResult> {
+    let converged: Vec<&IcpResult> = results.iter().filter(|r| r.status == IcpStatus::Converged).collect();
+    let best_rmse = converged.iter().map(|r| r.rmse).fold(f64::INFINITY, f64::min);
+    let distance = |r: &IcpResult| {
+        let object_in_world = r.target_from_source.inverse();
+        (object_in_world.translation.vector - expected_object_in_world.translation.vector).norm()
+            + 0.05 * object_in_world.rotation.angle_to(&expected_object_in_world.rotation)
+    };
+    converged
+        .into_iter()
+        .filter(|r| r.rmse <= best_rmse * SIMILAR_FIT)
+        .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+        .copied()
+}
+
+/// Registrations whose RMSE is within this factor of the best fit equally well.
+const SIMILAR_FIT: f64 = 1.2;
 
 /// The registration of the first view, which is exact by definition (it defines the model).
 fn exact_registration(points: usize) -> IcpResult {
