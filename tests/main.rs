@@ -4,5 +4,6 @@ mod cli;
 mod control;
 mod perception;
 mod planner;
+mod record;
 mod sim;
 mod support;

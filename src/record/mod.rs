@@ -14,11 +14,20 @@
 //! 6. [`Recorder::finish`] once, on every exit path, with the outcome ([`SessionOutcome`]); after
 //!    it the file is complete.
 
+mod cdr;
 mod events;
+mod mcap_reader;
+mod mcap_scan;
+mod mcap_writer;
+mod ros2;
 
 pub use events::{
     EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PoseRecord, PushRecord, RobotState,
     SessionInfo, SessionOutcome, StepRecord, Verdict,
+};
+pub use mcap_reader::{read_recording, recording_info, ObjectEstimate, RecordedFrame, Recording, RecordingInfo, TopicInfo};
+pub use mcap_writer::{
+    frames, topics, McapRecorder, CHUNK_TARGET_BYTES, FINGER_JOINT_NAMES, RECORDED_DEPTH_SCALE, SESSION_METADATA,
 };
 
 use crate::cloud::PointCloud;
