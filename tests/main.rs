@@ -4,6 +4,7 @@ mod cli;
 mod control;
 mod perception;
 mod planner;
+mod record;
 mod session;
 mod sim;
 mod support;
