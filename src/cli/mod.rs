@@ -4,9 +4,11 @@
 //! invalid input or an internal error with a one-line message on stderr. Logs go to stderr
 //! (`-v` for more), data to stdout; every JSON output carries `"schema_version": 1`.
 
+mod info;
 mod plan;
 mod progress;
 mod recordings;
+mod replay;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -28,6 +30,10 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Run a closed-loop (or open-loop) session in simulation.
     Run(run::RunArgs),
+    /// Re-run perception and planning on a recording and compare.
+    Replay(replay::ReplayArgs),
+    /// Show what a recording holds.
+    Info(info::InfoArgs),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -49,6 +55,8 @@ pub fn main() -> i32 {
     let outcome = match cli.command {
         Command::Plan(args) => plan::run(&args),
         Command::Run(args) => run::run(&args, interrupted),
+        Command::Replay(args) => replay::run(&args),
+        Command::Info(args) => info::run(&args),
     };
     match outcome {
         Ok(code) => code,

@@ -1,6 +1,6 @@
 //! The recording files a session writes (`--rrd`, `--mcap`).
 
-use crate::record::Recorders;
+use crate::record::{McapRecorder, Recorders};
 use crate::Result;
 use std::path::Path;
 
@@ -11,6 +11,11 @@ pub(super) fn add(recorders: &mut Recorders, rrd: Option<&Path>, mcap: Option<&P
             std::fs::create_dir_all(folder).map_err(|e| crate::Error::io(folder, e))?;
         }
     }
-    let _ = recorders;
+    if let Some(path) = mcap {
+        recorders.push(Box::new(McapRecorder::create(path)?));
+    }
+    if let Some(path) = rrd {
+        return Err(crate::Error::file(path, "Rerun recording is not built yet"));
+    }
     Ok(())
 }

@@ -56,6 +56,7 @@ pub(super) fn run(args: &RunArgs, interrupted: std::sync::Arc<std::sync::atomic:
     let info = SessionInfo {
         scenario_name: scenario.name.clone(),
         scenario_toml,
+        scenario_path: args.scenario.display().to_string(),
         seed,
         open_loop: args.open_loop,
         max_pushes: args.max_pushes,

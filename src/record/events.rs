@@ -37,6 +37,9 @@ pub struct SessionInfo {
     pub scenario_name: String,
     /// The scenario file's text, as read.
     pub scenario_toml: String,
+    /// Where the scenario file was (its relative paths are relative to it).
+    #[serde(default)]
+    pub scenario_path: String,
     /// The seed of the simulator's errors and the camera noise.
     pub seed: u64,
     /// Whether the first plan is executed without feedback.
@@ -204,6 +207,9 @@ pub struct StepRecord {
     pub push: Option<PushRecord>,
     /// What the loop decided, in words ("push", "reached", "look_again", ...).
     pub decision: String,
+    /// Push points (object frame) the plan avoided because the pusher could not reach them.
+    #[serde(default)]
+    pub avoided: Vec<[f64; 3]>,
 }
 
 /// The result of a session (the fields of `run --json`).

@@ -153,7 +153,8 @@ pub(crate) fn scan(path: &Path, visit: &mut dyn FnMut(ScanItem<'_>) -> Result<()
             continue; // The summary section repeats what the data section said.
         }
         if opcode == op::CHUNK {
-            match chunk_records(data, record_limit) {
+            // A chunk decompresses to more than the file holds: bound it by the record limit only.
+            match chunk_records(data, MAX_RECORD_BYTES) {
                 Ok(records) => {
                     outcome.complete_chunks += 1;
                     for record in &records {

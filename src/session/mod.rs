@@ -19,7 +19,9 @@
 //! 6. **push**: the first push of the new plan through the push primitive (IV-B, ECTS eq. 5); an
 //!    unreachable push point is avoided in a new plan (the next candidate).
 
+mod decide;
 mod estimator;
+mod replay;
 mod robot_bodies;
 mod run;
 mod simulated;
@@ -27,6 +29,7 @@ mod source;
 mod task;
 
 pub use estimator::{Estimate, GraspEstimator, Observation, PerceptionConfig, PlanOn, RobotView};
+pub use replay::{replay, ReplayReport, ReplayedStep};
 pub use robot_bodies::gripper_bodies;
 pub use run::{run_session, SessionParts};
 pub use simulated::{simulated_lab, SimArms, SimCamera, SimTruth};

@@ -5,16 +5,17 @@
 use super::estimator::{Estimate, GraspEstimator, Observation, RobotView};
 use super::robot_bodies::gripper_bodies;
 use super::source::{DepthSource, GroundTruth};
+use super::decide;
 use super::task::{predicted_object_in_fingertip, Task};
 use super::{PlanningModel, SessionConfig};
 use crate::control::{execute_push, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, RobotConfig};
 use crate::geometry::{PlanarGrasp, Pose};
-use crate::planner::{in_hand_path, Coverage, Goal, GoalContact, Plan, PlanRequest, Push, PushMotion};
+use crate::planner::{Coverage, Plan, Push, PushMotion};
 use crate::record::{
     EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder, RobotState,
     SessionInfo, SessionOutcome, StepRecord, Verdict,
 };
-use crate::{Error, Infeasible, Result};
+use crate::{Error, Result};
 use nalgebra::Point3;
 
 /// What the loop drives and looks through.
@@ -150,17 +151,8 @@ impl Session<'_> {
                 self.record(Some(&estimate), Some(&plan), Some(push_record), "no_plan")?;
                 return Ok(Verdict::NoPlan);
             }
-            let first = plan.pushes[0];
-            self.record(Some(&estimate), Some(&plan), Some(push_record), "push")?;
-            let (translation, rotation) = motion_of(&first);
-            expected = predicted_object_in_fingertip(&object_in_fingertip, &plan.plane, &translation, rotation);
-            guesses = self
-                .config
-                .perception
-                .motion_hypotheses
-                .iter()
-                .map(|s| predicted_object_in_fingertip(&object_in_fingertip, &plan.plane, &(translation * *s), rotation * s))
-                .collect();
+            self.record_with_avoided(Some(&estimate), Some(&plan), Some(push_record), "push", &avoid)?;
+            (expected, guesses) = decide::guesses_after(self.config, &object_in_fingertip, &plan);
         }
     }
 
@@ -184,7 +176,7 @@ impl Session<'_> {
             self.check_interrupted()?;
             let record = self.execute(&plan, index, push, &expected)?;
             self.record(estimate.take().as_ref(), (index == 0).then_some(&plan), Some(record), "push (open loop)")?;
-            let (translation, rotation) = motion_of(push);
+            let (translation, rotation) = decide::motion_of(push);
             expected = predicted_object_in_fingertip(&expected, &plan.plane, &translation, rotation);
         }
         let guesses = [expected];
@@ -246,7 +238,7 @@ impl Session<'_> {
         self.task.reached_with_margin(&estimate.grasp.grasp, position, angle)
     }
 
-    /// Algorithm 3 on the fused model from the grasp `object_in_fingertip` to the task's goal.
+    /// Algorithm 3 from the grasp `object_in_fingertip` on the planning model.
     fn plan(&mut self, object_in_fingertip: &Pose, avoid: &[Point3<f64>]) -> Result<std::result::Result<Plan, Verdict>> {
         let (cloud, coverage) = match &self.config.planning_model {
             PlanningModel::Known(cloud) => (cloud.as_ref().clone(), Coverage::Full),
@@ -255,53 +247,15 @@ impl Session<'_> {
                 Coverage::Partial,
             ),
         };
-        let (initial, goal_angle) = self.task.replan_grasps(object_in_fingertip)?;
-        let request = PlanRequest {
-            cloud: &cloud,
-            coverage,
-            initial,
-            goal: Goal { contact: GoalContact::Contact(self.task.goal_contact_object), angle: goal_angle },
-            avoid,
-        };
         self.plans += 1;
-        let mut planner = self.task.planner.clone();
-        // Aim within the tolerance the loop stops at, not the paper's δ: a plan that stops at δ
-        // could never make the uncertainty-reduced test pass.
-        let margin = self.config.stop_margin_sigmas * self.config.min_position_uncertainty_m;
-        planner.delta = (planner.delta - margin).max(planner.delta / 4.0);
-        if planner.pusher_side.is_none() {
-            planner.pusher_side = self.pusher_side_object(object_in_fingertip);
-        }
-        let planned = in_hand_path(&request, &planner);
-        match &planned {
-            Ok(plan) => tracing::info!(step = self.step, pushes = plan.pushes.len(), points = cloud.len(), "planned"),
-            Err(e) => tracing::info!(step = self.step, points = cloud.len(), "no plan: {e}"),
-        }
-        match planned {
-            Ok(plan) => Ok(Ok(plan)),
-            Err(Error::Infeasible(Infeasible::RegraspNeeded)) => Ok(Err(Verdict::RegraspNeeded)),
-            Err(Error::Infeasible(_)) => Ok(Err(Verdict::NoPlan)),
-            // A grasp estimate far from the model is the perception's problem, not the user's.
-            Err(Error::InvalidGrasp(_)) => Ok(Err(Verdict::ObjectLost)),
-            Err(e) => Err(e),
-        }
+        let (joints, fingers) = self.joint_state();
+        let side = decide::pusher_side_object(&self.model, self.robot_config, &joints, fingers, object_in_fingertip);
+        decide::replan(self.task, self.config, (&cloud, coverage), object_in_fingertip, avoid, side)
     }
 
-    /// The direction from the object towards the pushing arm's shoulder, object frame: push
-    /// points facing it are easier to reach (section III-E).
-    fn pusher_side_object(&self, object_in_fingertip: &Pose) -> Option<[f64; 3]> {
-        let q = self.robot.joint_positions();
-        let grasping = self.robot_config.grasping_arm;
-        let pusher = grasping.other();
-        let shoulder = self.model.arm(pusher).link_poses(&pusher.joints(&q)).links[0].translation.vector;
-        let fingertip_in_world = self
-            .model
-            .arm(grasping)
-            .tool_pose(&grasping.joints(&q), &self.model.fingertip_in_flange(self.robot.finger_position(grasping)));
-        let object_in_world = fingertip_in_world * object_in_fingertip;
-        let world_to_object = object_in_world.inverse();
-        let towards = world_to_object * Point3::from(shoulder) - world_to_object * Point3::from(fingertip_in_world.translation.vector);
-        towards.try_normalize(1e-9).map(|v| [v.x, v.y, v.z])
+    fn joint_state(&self) -> (crate::control::JointVector, [f64; 2]) {
+        let fingers = [self.robot.finger_position(crate::control::Arm::Left), self.robot.finger_position(crate::control::Arm::Right)];
+        (self.robot.joint_positions(), fingers)
     }
 
     /// Executes one planned push through the push primitive (IV-B) with the grasp
@@ -343,16 +297,9 @@ impl Session<'_> {
     /// The fingertip frame and the robot's bodies from the joint state (forward kinematics); the
     /// state is recorded.
     fn robot_view(&mut self) -> Result<RobotView> {
-        let q = self.robot.joint_positions();
-        let fingers = [self.robot.finger_position(crate::control::Arm::Left), self.robot.finger_position(crate::control::Arm::Right)];
-        let grasping = self.robot_config.grasping_arm;
-        let pusher = grasping.other();
-        let fingertip_in_world = self
-            .model
-            .arm(grasping)
-            .tool_pose(&grasping.joints(&q), &self.model.fingertip_in_flange(self.robot.finger_position(grasping)));
-        let pusher_in_world =
-            self.model.arm(pusher).tool_pose(&pusher.joints(&q), &self.model.pusher_in_flange(self.robot.finger_position(pusher)));
+        let (q, fingers) = self.joint_state();
+        let fingertip_in_world = decide::fingertip_in_world(&self.model, self.robot_config, &q, fingers);
+        let pusher_in_world = decide::pusher_in_world(&self.model, self.robot_config, &q, fingers);
         let velocities = self.robot.joint_velocities();
         self.recorder.robot_state(&RobotState {
             time: self.clock,
@@ -366,6 +313,17 @@ impl Session<'_> {
     }
 
     fn record(&mut self, estimate: Option<&Estimate>, plan: Option<&Plan>, push: Option<PushRecord>, decision: &str) -> Result<()> {
+        self.record_with_avoided(estimate, plan, push, decision, &[])
+    }
+
+    fn record_with_avoided(
+        &mut self,
+        estimate: Option<&Estimate>,
+        plan: Option<&Plan>,
+        push: Option<PushRecord>,
+        decision: &str,
+        avoided: &[Point3<f64>],
+    ) -> Result<()> {
         match estimate {
             Some(e) => tracing::info!(
                 step = self.step,
@@ -388,6 +346,7 @@ impl Session<'_> {
             plan: plan.map(|p| PlanRecord::from_plan(p, &self.task.plane)),
             push,
             decision: decision.to_string(),
+            avoided: avoided.iter().map(|p| [p.x, p.y, p.z]).collect(),
         };
         self.step += 1;
         self.recorder.step(&record)
@@ -415,14 +374,6 @@ impl Session<'_> {
             estimate_error_rad,
             verdict,
         }
-    }
-}
-
-/// The planned fingertip motion of a push: (translation, rotation).
-fn motion_of(push: &Push) -> (nalgebra::Vector2<f64>, f64) {
-    match push.motion {
-        PushMotion::Translation(t) => (t, 0.0),
-        PushMotion::Rotation(r) => (nalgebra::Vector2::zeros(), r),
     }
 }
 

@@ -79,6 +79,7 @@ fn step_record(k: usize, time: f64, frame_time: f64) -> StepRecord {
         plan: (k + 1 < CYCLES).then(|| PlanRecord { pushes: vec![push.clone()], final_contact: [0.05, 0.0], final_angle: 1.0 / 3.0 }),
         push: (k + 1 < CYCLES).then(|| PushRecord { plan_index: 0, push, report: vec!["moved".into()], executed: true }),
         decision: if k + 1 < CYCLES { "push".into() } else { "reached".into() },
+        avoided: if k == 1 { vec![[0.01, -0.02, 1.0 / 3.0]] } else { Vec::new() },
     }
 }
 
@@ -87,6 +88,7 @@ pub(crate) fn session_events() -> SessionEvents {
     let info = SessionInfo {
         scenario_name: "hammer".into(),
         scenario_toml: "[object]\nkind = \"hammer\"\n# ünïcode\n".into(),
+        scenario_path: "/tmp/scénario.toml".into(),
         seed: u64::MAX - 7,
         open_loop: false,
         max_pushes: 10,

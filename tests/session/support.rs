@@ -62,6 +62,7 @@ pub(crate) fn run(scenario: &Scenario, text: &str, seed: u64, open_loop: bool) -
     let info = SessionInfo {
         scenario_name: scenario.name.clone(),
         scenario_toml: text.to_string(),
+        scenario_path: scenario.path.display().to_string(),
         seed,
         open_loop,
         max_pushes: config.max_pushes,

@@ -1,0 +1,73 @@
+//! `inhand replay IN.mcap [--rrd OUT.rrd] [--json]`: perception and planning again on a
+//! recording's frames and joint states, compared with what the session decided.
+
+use super::recordings;
+use crate::record::{read_recording, Recorders};
+use crate::session::replay;
+use crate::Result;
+use serde_json::json;
+use std::path::PathBuf;
+
+/// Arguments of `inhand replay`.
+#[derive(Debug, clap::Args)]
+pub(super) struct ReplayArgs {
+    /// The recording (`.mcap`).
+    input: PathBuf,
+    /// Write the replayed session to this Rerun file.
+    #[arg(long)]
+    rrd: Option<PathBuf>,
+    /// Print one JSON object on stdout instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+pub(super) fn run(args: &ReplayArgs) -> Result<i32> {
+    let recording = read_recording(&args.input)?;
+    if let Some(warning) = &recording.warning {
+        eprintln!("inhand: warning: {}: {warning}", args.input.display());
+    }
+    let mut recorders = Recorders::none();
+    recordings::add(&mut recorders, args.rrd.as_deref(), None)?;
+    let report = replay(&recording, &mut recorders)?;
+    let text = if args.json {
+        let steps: Vec<_> = report
+            .steps
+            .iter()
+            .map(|s| json!({"step": s.step, "contact": s.contact, "angle": s.angle, "pushes_planned": s.pushes_planned}))
+            .collect();
+        format!(
+            "{}\n",
+            json!({
+                "schema_version": 1,
+                "format": "mcap",
+                "truncated": report.truncated,
+                "steps": steps,
+                "max_contact_diff_m": report.max_contact_diff_m,
+                "max_angle_diff_rad": report.max_angle_diff_rad,
+            })
+        )
+    } else {
+        let mut text = format!(
+            "{}: {} step(s) replayed{}; largest differences from the recording: {:.2e} m, {:.2e} rad\n",
+            args.input.display(),
+            report.steps.len(),
+            if report.truncated { " (truncated recording)" } else { "" },
+            report.max_contact_diff_m,
+            report.max_angle_diff_rad
+        );
+        for s in &report.steps {
+            text += &format!(
+                "  step {}: contact ({:+.4}, {:+.4}) m, angle {:+.3} rad, {} push(es) planned{}\n",
+                s.step,
+                s.contact[0],
+                s.contact[1],
+                s.angle,
+                s.pushes_planned,
+                if s.plan_matches { "" } else { " (differs from the recording)" }
+            );
+        }
+        text
+    };
+    super::write_stdout(&text);
+    Ok(0)
+}

@@ -1,0 +1,114 @@
+//! The loop's decisions that replay must re-derive exactly as the live session made them: the
+//! re-plan from an estimate, the pushing arm's side, and the registration guesses after a push.
+//! Both `run` and `replay` call these, so the two cannot drift apart.
+
+use super::task::{predicted_object_in_fingertip, Task};
+use super::SessionConfig;
+use crate::cloud::PointCloud;
+use crate::control::{DualArmModel, JointVector, RobotConfig};
+use crate::geometry::Pose;
+use crate::planner::{in_hand_path, Coverage, Goal, GoalContact, Plan, PlanRequest, Push, PushMotion};
+use crate::record::Verdict;
+use crate::{Error, Infeasible, Result};
+use nalgebra::{Point3, Vector2};
+
+/// Algorithm 3 from the grasp `object_in_fingertip` to the task's goal on `cloud`, with the
+/// loop's planner settings: δ reduced to the tolerance the loop stops at (a plan that stops at δ
+/// could never make the uncertainty-reduced test pass) and the pushing arm's side.
+pub(super) fn replan(
+    task: &Task,
+    config: &SessionConfig,
+    (cloud, coverage): (&PointCloud, Coverage),
+    object_in_fingertip: &Pose,
+    avoid: &[Point3<f64>],
+    pusher_side: Option<[f64; 3]>,
+) -> Result<std::result::Result<Plan, Verdict>> {
+    let (initial, goal_angle) = task.replan_grasps(object_in_fingertip)?;
+    let request = PlanRequest {
+        cloud,
+        coverage,
+        initial,
+        goal: Goal { contact: GoalContact::Contact(task.goal_contact_object), angle: goal_angle },
+        avoid,
+    };
+    let mut planner = task.planner.clone();
+    let margin = config.stop_margin_sigmas * config.min_position_uncertainty_m;
+    planner.delta = (planner.delta - margin).max(planner.delta / 4.0);
+    if planner.pusher_side.is_none() {
+        planner.pusher_side = pusher_side;
+    }
+    let planned = in_hand_path(&request, &planner);
+    match &planned {
+        Ok(plan) => tracing::info!(pushes = plan.pushes.len(), points = cloud.len(), "planned"),
+        Err(e) => tracing::info!(points = cloud.len(), "no plan: {e}"),
+    }
+    match planned {
+        Ok(plan) => Ok(Ok(plan)),
+        Err(Error::Infeasible(Infeasible::RegraspNeeded)) => Ok(Err(Verdict::RegraspNeeded)),
+        Err(Error::Infeasible(_)) => Ok(Err(Verdict::NoPlan)),
+        // A grasp estimate far from the model is the perception's problem, not the user's.
+        Err(Error::InvalidGrasp(_)) => Ok(Err(Verdict::ObjectLost)),
+        Err(e) => Err(e),
+    }
+}
+
+/// The grasping fingertip frame F in the world by forward kinematics.
+pub(super) fn fingertip_in_world(model: &DualArmModel, robot: &RobotConfig, joints: &JointVector, fingers: [f64; 2]) -> Pose {
+    let arm = robot.grasping_arm;
+    let finger = fingers[arm_index(arm)];
+    model.arm(arm).tool_pose(&arm.joints(joints), &model.fingertip_in_flange(finger))
+}
+
+/// The pusher's contact frame P in the world by forward kinematics.
+pub(super) fn pusher_in_world(model: &DualArmModel, robot: &RobotConfig, joints: &JointVector, fingers: [f64; 2]) -> Pose {
+    let arm = robot.grasping_arm.other();
+    let finger = fingers[arm_index(arm)];
+    model.arm(arm).tool_pose(&arm.joints(joints), &model.pusher_in_flange(finger))
+}
+
+fn arm_index(arm: crate::control::Arm) -> usize {
+    match arm {
+        crate::control::Arm::Left => 0,
+        crate::control::Arm::Right => 1,
+    }
+}
+
+/// The direction from the object towards the pushing arm's shoulder, object frame: push points
+/// facing it are easier to reach (section III-E).
+pub(super) fn pusher_side_object(
+    model: &DualArmModel,
+    robot: &RobotConfig,
+    joints: &JointVector,
+    fingers: [f64; 2],
+    object_in_fingertip: &Pose,
+) -> Option<[f64; 3]> {
+    let pusher = robot.grasping_arm.other();
+    let shoulder = Point3::from(model.arm(pusher).link_poses(&pusher.joints(joints)).links[0].translation.vector);
+    let fingertip = fingertip_in_world(model, robot, joints, fingers);
+    let world_to_object = (fingertip * object_in_fingertip).inverse();
+    let towards = world_to_object * shoulder - world_to_object * Point3::from(fingertip.translation.vector);
+    towards.try_normalize(1e-9).map(|v| [v.x, v.y, v.z])
+}
+
+/// The planned fingertip motion of a push: (translation, rotation).
+pub(super) fn motion_of(push: &Push) -> (Vector2<f64>, f64) {
+    match push.motion {
+        PushMotion::Translation(t) => (t, 0.0),
+        PushMotion::Rotation(r) => (Vector2::zeros(), r),
+    }
+}
+
+/// After executing `plan`'s first push from `object_in_fingertip`: the object pose it should
+/// have produced, and the registration guesses (that motion scaled by each hypothesis, since
+/// slip makes the real motion differ).
+pub(super) fn guesses_after(config: &SessionConfig, object_in_fingertip: &Pose, plan: &Plan) -> (Pose, Vec<Pose>) {
+    let (translation, rotation) = motion_of(&plan.pushes[0]);
+    let expected = predicted_object_in_fingertip(object_in_fingertip, &plan.plane, &translation, rotation);
+    let guesses = config
+        .perception
+        .motion_hypotheses
+        .iter()
+        .map(|s| predicted_object_in_fingertip(object_in_fingertip, &plan.plane, &(translation * *s), rotation * s))
+        .collect();
+    (expected, guesses)
+}
