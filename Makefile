@@ -1,5 +1,5 @@
 # inhand — the two set-up commands of the README:
-#   make demo   build and run the main job
+#   make demo   build, plan and run a closed-loop session that writes recordings/<name>.rrd and .mcap
 #   make test   build and run the test suite
 # Both install what they need first (Debian packages when run as root; otherwise they print the
 # exact command to run).
@@ -7,6 +7,7 @@
 DEBIAN_PACKAGES := libopencv-dev clang libclang-dev
 CARGO ?= cargo
 SCENARIO ?= scenarios/paper_hammer.toml
+NAME = $(basename $(notdir $(SCENARIO)))
 
 .PHONY: demo test deps bench
 
@@ -24,6 +25,8 @@ deps:
 
 demo: deps
 	$(CARGO) run --quiet -- plan --scenario $(SCENARIO)
+	$(CARGO) run --quiet -- run --scenario $(SCENARIO) --rrd recordings/$(NAME).rrd --mcap recordings/$(NAME).mcap
+	@echo "view it: rerun recordings/$(NAME).rrd   (pip install rerun-sdk==0.36.3); replay it: cargo run -- replay recordings/$(NAME).mcap"
 
 test: deps
 	$(CARGO) test --no-fail-fast

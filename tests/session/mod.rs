@@ -1,4 +1,5 @@
 //! The interactive-perception loop end to end in simulation.
 
 mod closed_loop;
+mod recording;
 mod support;
