@@ -1,3 +1,4 @@
 //! The `inhand` binary's interface: flags, JSON, exit codes.
 
 mod plan;
+mod plan_depth;
