@@ -14,7 +14,7 @@ use std::io::Read;
 use std::path::Path;
 
 /// The longest record or chunk a scan loads, bytes.
-pub(crate) const MAX_RECORD_BYTES: usize = 256 << 20;
+pub(crate) const MAX_RECORD_BYTES: usize = 128 << 20;
 
 /// A channel as declared in the file.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,13 +79,14 @@ impl Declarations {
 }
 
 /// Decodes one whole chunk record (`data` is its body) into its records, checking its CRC first.
-fn chunk_records(data: &[u8], record_limit: usize) -> std::result::Result<Vec<Record<'static>>, String> {
+/// Its uncompressed size may exceed the file's, not [`MAX_RECORD_BYTES`].
+fn chunk_records(data: &[u8]) -> std::result::Result<Vec<Record<'static>>, String> {
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_skip_start_magic(true)
             .with_skip_end_magic(true)
             .with_prevalidate_chunk_crcs(true)
-            .with_record_length_limit(record_limit),
+            .with_record_length_limit(MAX_RECORD_BYTES),
     );
     let length = (data.len() as u64).to_le_bytes();
     let mut input = [&[op::CHUNK][..], &length[..], data].into_iter().filter(|part| !part.is_empty());
@@ -153,7 +154,7 @@ pub(crate) fn scan(path: &Path, visit: &mut dyn FnMut(ScanItem<'_>) -> Result<()
             continue; // The summary section repeats what the data section said.
         }
         if opcode == op::CHUNK {
-            match chunk_records(data, record_limit) {
+            match chunk_records(data) {
                 Ok(records) => {
                     outcome.complete_chunks += 1;
                     for record in &records {
