@@ -95,6 +95,7 @@ mod gripper;
 mod noise;
 mod objects;
 mod push;
+mod robot;
 mod surface;
 mod world;
 
@@ -106,5 +107,6 @@ pub use gripper::{GripperBox, GripperState, SurfaceLabel};
 pub use noise::DepthNoise;
 pub use objects::{ObjectModel, Part, ProceduralShape};
 pub use push::{PlanarMotion, PushErrors};
+pub use robot::{grasp_pose, sim_pusher_in_control_pusher, SimRobot};
 pub use surface::{settle_on_surface, slide_on_surface, surface_offset, Slide};
 pub use world::{PusherStepReport, World};

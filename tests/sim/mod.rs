@@ -3,4 +3,5 @@
 mod camera;
 mod fixtures;
 mod push;
+mod robot;
 mod world;
