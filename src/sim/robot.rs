@@ -28,7 +28,8 @@
 //! always treats the object as held (a loose grasp is what a translation uses, and the sim's
 //! slide needs nothing more), and always places the pusher's tip box for closed fingers.
 //! Contacts are the pusher tip box's with the object ([`World::pusher_contact`] within the sim's
-//! contact tolerance); the grasping arm reports none.
+//! contact tolerance and a micrometre more, since a pressing pusher is held exactly at the
+//! tolerance); the grasping arm reports none.
 
 use super::config::{GripperGeometry, SimConfig};
 use super::grasp::object_in_fingertip;
@@ -39,6 +40,11 @@ use crate::control::yumi::{CONTACT_FROM_TIP, FINGER_STROKE};
 use crate::control::{Arm, Contact, DualArm, DualArmModel, GripperCommand, JointVector, RobotConfig};
 use crate::geometry::{unit_at, ObjectGrasp, Pose, SlidingPlane};
 use crate::{Error, Result};
+
+/// Added to the sim's contact tolerance when reporting contacts, metres: the push model stops a
+/// pressing pusher exactly at the tolerance (the onset found by bisection), so without a margin
+/// rounding alone decides whether a pusher that is pushing the object "touches" it.
+const CONTACT_REPORT_MARGIN: f64 = 1e-6;
 
 /// The finger position used to place F before the grasp width is known, metres.
 const PROVISIONAL_FINGER_POSITION: f64 = 0.01;
@@ -257,12 +263,13 @@ impl DualArm for SimRobot {
     }
 
     /// The pusher tip box's contact with the object (point on the pusher, the object's outward
-    /// normal, separation), within the sim's contact tolerance; None for the grasping arm.
+    /// normal, separation), within the sim's contact tolerance (plus [`CONTACT_REPORT_MARGIN`]);
+    /// None for the grasping arm.
     fn contact(&self, arm: Arm) -> Option<Contact> {
         if arm == self.grasping_arm {
             return None;
         }
-        let contact = self.world.pusher_contact(self.world.config().contact_tolerance)?;
+        let contact = self.world.pusher_contact(self.world.config().contact_tolerance + CONTACT_REPORT_MARGIN)?;
         Some(Contact {
             point_world: contact.point_on_pusher,
             normal_world: contact.object_normal,

@@ -125,10 +125,7 @@ fn planned_translation_push_moves_the_true_contact_by_the_plan() {
         planner::PushMotion::Rotation(r) => panic!("first plug box push is a rotation by {r}"),
     };
     let before = truth(&robot, &plane);
-    // At the fingertip's level (F z = 0) rather than the planner's mid-height of the face: see
-    // the report on transfers that graze the object.
-    let mut command = command_of(push, &plane, &robot);
-    command.point_in_fingertip.z = 0.0;
+    let command = command_of(push, &plane, &robot);
     let report = execute(&mut robot, &command);
     assert!(report.completed(), "{report:#?}");
     let after = truth(&robot, &plane);
