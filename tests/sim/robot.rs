@@ -251,3 +251,25 @@ fn slip_changes_the_outcome_deterministically_for_a_seed() {
     let moved_x = contact.x - 0.02;
     assert!((moved_x - exact_motion).abs() > 1e-4, "slip 0.3 should not reproduce the plan: {moved_x}");
 }
+
+/// The controller moves straight between pushes: after the plug box plan's first push (at the
+/// −x face) the transfer to the second one (at the −y face) cuts the box's corner. The sim
+/// reports the touch, the guard abandons that push, and the object is barely disturbed.
+#[test]
+fn a_transfer_across_the_object_is_caught_by_the_approach_guard() {
+    let (mut robot, s) = plug_box_robot(SimConfig::exact());
+    let cloud = s.object.cloud().unwrap();
+    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal };
+    let plan = in_hand_path(&request, &s.planner).unwrap();
+    let first = command_of(&plan.pushes[0], &plan.plane, &robot);
+    assert!(execute(&mut robot, &first).completed());
+    let before = truth(&robot, &plan.plane);
+    let second = command_of(&plan.pushes[1], &plan.plane, &robot);
+    let report = execute(&mut robot, &second);
+    let steps = steps(&report);
+    assert_eq!(steps[0].outcome, StepOutcome::UnexpectedContact, "{steps:#?}");
+    assert!(steps[0].contact.is_some_and(|c| c.separation <= 1.1e-4));
+    assert_eq!(steps.last().map(|s| s.step), Some(PushStep::Retreat));
+    let disturbed = (truth(&robot, &plan.plane).contact - before.contact).norm();
+    assert!(disturbed < 1.5e-3, "the collision moved the grasp by {disturbed}");
+}
