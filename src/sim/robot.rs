@@ -222,7 +222,7 @@ impl DualArm for SimRobot {
     /// Integrates q̇ over `dt` (velocity and position limits clamped), then moves the world's
     /// grippers to their new FK poses; the object moves only where the pusher presses on it.
     fn command_joint_velocities(&mut self, joint_velocities: &JointVector, dt: f64) -> Result<()> {
-        if !(dt.is_finite() && dt > 0.0) || !joint_velocities.iter().all(|v| v.is_finite()) {
+        if !(dt.is_finite() && dt > 0.0 && joint_velocities.iter().all(|v| v.is_finite())) {
             return Err(Error::InvalidConfig(format!(
                 "sim robot: need finite joint velocities and a positive step, got dt = {dt}, q̇ = {:?}",
                 joint_velocities.as_slice()
