@@ -116,7 +116,7 @@ fn non_finite_joint_velocities_are_refused_and_change_nothing() {
 fn planned_translation_push_moves_the_true_contact_by_the_plan() {
     let (mut robot, s) = plug_box_robot(SimConfig::exact());
     let cloud = s.object.cloud().unwrap();
-    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal };
+    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, avoid: &[] };
     let plan = in_hand_path(&request, &s.planner).unwrap();
     let plane = plan.plane;
     let push = &plan.pushes[0];
@@ -139,21 +139,30 @@ fn planned_translation_push_moves_the_true_contact_by_the_plan() {
 /// The hammer of `paper_hammer.toml` in the default configuration points its head towards the
 /// robot: the push at the head's far face needs the pusher 0.16 m in front of the base, beyond
 /// the right arm's joint 2 limit. The model check refuses it and nothing moves.
+/// The grasp the plan expects after its push `index`: the next push's `before`, or the final one.
+fn planned_after(plan: &planner::Plan, index: usize) -> PlanarGrasp {
+    plan.pushes.get(index + 1).map_or(plan.final_grasp, |next| next.before)
+}
+
 #[test]
-fn hammer_head_push_is_unreachable_in_the_default_configuration_and_moves_nothing() {
+fn planned_hammer_push_is_reachable_and_moves_the_grasp_as_planned() {
     let s = scenario("paper_hammer");
     let mut robot =
         SimRobot::from_object_grasp(ObjectModel::procedural(ProceduralShape::Hammer), &s.grasp, &robot_config(), SimConfig::exact())
             .unwrap();
     let cloud = s.object.cloud().unwrap();
-    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal };
+    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, avoid: &[] };
     let plan = in_hand_path(&request, &s.planner).unwrap();
-    let before = robot.world().object_in_fingertip();
+    let before = truth(&robot, &plan.plane);
     let command = command_of(&plan.pushes[0], &plan.plane, &robot);
     let report = execute(&mut robot, &command);
-    assert!(matches!(report, PushReport::Unreachable { .. }), "{report:#?}");
-    assert_eq!(robot.world().object_in_fingertip(), before);
-    assert_eq!(robot.time(), 0.0, "nothing was commanded");
+    assert!(report.completed(), "{report:#?}");
+    let after = truth(&robot, &plan.plane);
+    let expected = planned_after(&plan, 0);
+    let moved = (after.contact - before.contact).norm() + wrap_angle(after.angle - before.angle).abs();
+    assert!(moved > 1e-3, "the push moved the grasp: {before:?} -> {after:?}");
+    assert!((after.contact - expected.contact).norm() < 3e-3, "contact {:?}, planned {:?}", after.contact, expected.contact);
+    assert!(wrap_angle(after.angle - expected.angle).abs() < 3f64.to_radians(), "angle {}, planned {}", after.angle, expected.angle);
 }
 
 #[test]
@@ -256,20 +265,20 @@ fn slip_changes_the_outcome_deterministically_for_a_seed() {
 /// −x face) the transfer to the second one (at the −y face) cuts the box's corner. The sim
 /// reports the touch, the guard abandons that push, and the object is barely disturbed.
 #[test]
-fn a_transfer_across_the_object_is_caught_by_the_approach_guard() {
+fn the_transfer_between_two_pushes_passes_over_the_object_and_the_second_push_runs() {
     let (mut robot, s) = plug_box_robot(SimConfig::exact());
     let cloud = s.object.cloud().unwrap();
-    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal };
+    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, avoid: &[] };
     let plan = in_hand_path(&request, &s.planner).unwrap();
+    assert!(plan.pushes.len() >= 2, "the plug box plan needs two pushes: {plan:#?}");
     let first = command_of(&plan.pushes[0], &plan.plane, &robot);
     assert!(execute(&mut robot, &first).completed());
-    let before = truth(&robot, &plan.plane);
     let second = command_of(&plan.pushes[1], &plan.plane, &robot);
     let report = execute(&mut robot, &second);
     let steps = steps(&report);
-    assert_eq!(steps[0].outcome, StepOutcome::UnexpectedContact, "{steps:#?}");
-    assert!(steps[0].contact.is_some_and(|c| c.separation <= 1.1e-4));
-    assert_eq!(steps.last().map(|s| s.step), Some(PushStep::Retreat));
-    let disturbed = (truth(&robot, &plan.plane).contact - before.contact).norm();
-    assert!(disturbed < 1.5e-3, "the collision moved the grasp by {disturbed}");
+    assert!(steps.iter().all(|s| s.outcome != StepOutcome::UnexpectedContact), "{steps:#?}");
+    assert!(report.completed(), "{report:#?}");
+    let after = truth(&robot, &plan.plane);
+    let expected = planned_after(&plan, 1);
+    assert!((after.contact - expected.contact).norm() < 3e-3, "contact {:?}, planned {:?}", after.contact, expected.contact);
 }
