@@ -13,9 +13,8 @@ use std::path::PathBuf;
 pub(super) struct ReplayArgs {
     /// The recording (`.mcap`).
     input: PathBuf,
-    /// Write the replayed session to this Rerun file.
-    #[arg(long)]
-    rrd: Option<PathBuf>,
+    #[command(flatten)]
+    rerun: recordings::RerunOutput,
     /// Print one JSON object on stdout instead of text.
     #[arg(long)]
     json: bool,
@@ -27,7 +26,7 @@ pub(super) fn run(args: &ReplayArgs) -> Result<i32> {
         eprintln!("inhand: warning: {}: {warning}", args.input.display());
     }
     let mut recorders = Recorders::none();
-    recordings::add(&mut recorders, args.rrd.as_deref(), None)?;
+    recordings::add(&mut recorders, &args.rerun, None)?;
     let report = replay(&recording, &mut recorders)?;
     let text = if args.json {
         let steps: Vec<_> = report

@@ -1,5 +1,5 @@
-//! `inhand run --scenario FILE [--seed N] [--open-loop] [--max-pushes N] [--rrd OUT.rrd]
-//! [--mcap OUT.mcap] [--json]`: a closed-loop (or open-loop) session in simulation.
+//! `inhand run --scenario FILE [--seed N] [--open-loop] [--max-pushes N] [--rrd OUT.rrd |
+//! --spawn | --connect [URL]] [--mcap OUT.mcap] [--json]`: a closed-loop (or open-loop) session in simulation.
 
 use super::progress::Progress;
 use crate::control::Arm;
@@ -25,9 +25,8 @@ pub(super) struct RunArgs {
     /// The bound on pushes.
     #[arg(long, default_value_t = 10)]
     max_pushes: usize,
-    /// Save the Rerun recording to this file.
-    #[arg(long)]
-    rrd: Option<PathBuf>,
+    #[command(flatten)]
+    rerun: super::recordings::RerunOutput,
     /// Save the MCAP recording to this file.
     #[arg(long)]
     mcap: Option<PathBuf>,
@@ -70,7 +69,7 @@ pub(super) fn run(args: &RunArgs, interrupted: std::sync::Arc<std::sync::atomic:
     let (mut arms, mut camera) = simulated_lab(&scenario, &task, seed)?;
     let mut recorders = Recorders::none();
     recorders.push(Box::new(Progress::new(args.json)));
-    super::recordings::add(&mut recorders, args.rrd.as_deref(), args.mcap.as_deref())?;
+    super::recordings::add(&mut recorders, &args.rerun, args.mcap.as_deref())?;
     let truth = camera.truth();
     let parts = SessionParts { robot: &mut arms, source: &mut camera, truth: Some(&truth), recorder: &mut recorders };
     let outcome = run_session(&task, &scenario.robot, &config, &info, parts)?;

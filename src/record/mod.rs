@@ -19,13 +19,19 @@ mod events;
 mod mcap_reader;
 mod mcap_scan;
 mod mcap_writer;
+mod rerun_layout;
+mod rerun_recorder;
+mod rerun_scene;
 mod ros2;
+mod rrd_info;
 
 pub use events::{
     EstimateRecord, GraspRecord, IcpRecord, PlaneChange, PlanRecord, PlannedPush, PoseRecord, PushRecord, RobotState,
     SessionInfo, SessionOutcome, StepRecord, Verdict,
 };
 pub use mcap_reader::{read_recording, recording_info, ObjectEstimate, RecordedFrame, Recording, RecordingInfo, TopicInfo};
+pub use rerun_recorder::{RerunRecorder, RerunSink, RERUN_APPLICATION_ID};
+pub use rrd_info::{rrd_info, RrdEntity, RrdInfo};
 pub use mcap_writer::{
     frames, topics, McapRecorder, CHUNK_TARGET_BYTES, FINGER_JOINT_NAMES, RECORDED_DEPTH_SCALE, SESSION_METADATA,
 };

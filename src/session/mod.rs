@@ -21,6 +21,7 @@
 
 mod decide;
 mod estimator;
+mod recorded_arms;
 mod replay;
 mod robot_bodies;
 mod run;

@@ -6,13 +6,14 @@ use super::estimator::{Estimate, GraspEstimator, Observation, RobotView};
 use super::robot_bodies::gripper_bodies;
 use super::source::{DepthSource, GroundTruth};
 use super::decide;
+use super::recorded_arms::{robot_state, RecordedArms};
 use super::task::{predicted_object_in_fingertip, Task};
 use super::{PlanningModel, SessionConfig};
 use crate::control::{execute_push, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, RobotConfig};
 use crate::geometry::{PlanarGrasp, Pose};
 use crate::planner::{Coverage, Plan, Push, PushMotion};
 use crate::record::{
-    EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder, RobotState,
+    EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder,
     SessionInfo, SessionOutcome, StepRecord, Verdict,
 };
 use crate::{Error, Result};
@@ -273,7 +274,15 @@ impl Session<'_> {
             &push.direction_object(&plan.plane),
             motion,
         )?;
-        let report = execute_push(&mut *self.robot, self.robot_config, &command)?;
+        let mut arms = RecordedArms {
+            arms: &mut *self.robot,
+            recorder: &mut *self.recorder,
+            model: &self.model,
+            config: self.robot_config,
+            clock: self.clock,
+            since_recorded: 0.0,
+        };
+        let report = execute_push(&mut arms, self.robot_config, &command)?;
         let (executed, lines) = match &report {
             PushReport::Unreachable { step, outcome } => (false, vec![format!("unreachable at {step:?}: {outcome:?}")]),
             PushReport::Executed { steps } => {
@@ -298,17 +307,9 @@ impl Session<'_> {
     /// state is recorded.
     fn robot_view(&mut self) -> Result<RobotView> {
         let (q, fingers) = self.joint_state();
-        let fingertip_in_world = decide::fingertip_in_world(&self.model, self.robot_config, &q, fingers);
-        let pusher_in_world = decide::pusher_in_world(&self.model, self.robot_config, &q, fingers);
-        let velocities = self.robot.joint_velocities();
-        self.recorder.robot_state(&RobotState {
-            time: self.clock,
-            joint_positions: q.iter().copied().collect(),
-            joint_velocities: velocities.iter().copied().collect(),
-            finger_positions: fingers,
-            fingertip_in_world: (&fingertip_in_world).into(),
-            pusher_in_world: (&pusher_in_world).into(),
-        })?;
+        let state = robot_state(&self.model, self.robot_config, &*self.robot, self.clock);
+        self.recorder.robot_state(&state)?;
+        let fingertip_in_world = Pose::from(&state.fingertip_in_world);
         Ok(RobotView { fingertip_in_world, bodies: gripper_bodies(&self.model, &q, fingers) })
     }
 

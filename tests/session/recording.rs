@@ -77,3 +77,131 @@ fn a_recorded_session_replays_to_the_same_estimates_and_plans() {
     assert_eq!(code, 1, "{stderr}");
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
 }
+
+/// The Rerun CLI of the pinned version, when the environment provides it (`.ci/run` installs
+/// `rerun-sdk==0.36.3` and sets `INHAND_RERUN_CLI`).
+fn rerun_cli() -> Option<std::path::PathBuf> {
+    std::env::var_os("INHAND_RERUN_CLI").map(Into::into)
+}
+
+/// `rerun rrd verify FILE`, its configuration and caches in a temporary folder (nothing in $HOME).
+fn rerun_verify(cli: &std::path::Path, file: &std::path::Path) {
+    let home = tempfile::tempdir().unwrap();
+    let out = Command::new(cli)
+        .args(["rrd", "verify"])
+        .arg(file)
+        .env("XDG_CONFIG_HOME", home.path())
+        .env("XDG_DATA_HOME", home.path())
+        .env("XDG_CACHE_HOME", home.path())
+        .env("HOME", home.path())
+        .output()
+        .expect("the rerun CLI runs");
+    assert!(out.status.success(), "rerun rrd verify {}: {}", file.display(), String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn a_session_streamed_to_rerun_decodes_with_the_expected_entities_and_steps() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rrd, mcap) = (dir.path().join("out/session.rrd"), dir.path().join("out/session.mcap"));
+    let scenario = repo_path("scenarios/paper_plug_box.toml");
+    let (code, stdout, stderr) = inhand(&[
+        "run", "--scenario", scenario.to_str().unwrap(), "--seed", "5", "--rrd", rrd.to_str().unwrap(), "--mcap",
+        mcap.to_str().unwrap(), "--json",
+    ]);
+    assert!(code == 0 || code == 2, "{stderr}");
+    let run = json(&stdout);
+    let info = inhand::record::rrd_info(&rrd).expect("the .rrd decodes");
+    assert!(!info.truncated, "{:?}", info.warning);
+    assert_eq!(info.application_ids.iter().collect::<Vec<_>>(), vec![inhand::record::RERUN_APPLICATION_ID]);
+    for entity in [
+        "/world", "/world/robot/arms", "/world/robot/grippers", "/world/camera", "/world/camera/depth", "/world/camera/cloud",
+        "/world/object", "/world/object/model", "/world/plan/path", "/world/plan/fingers", "/world/plan/pushes", "/world/goal",
+        "/world/grasp/estimate", "/world/grasp/truth", "/metrics/position_error_mm", "/metrics/angle_error_rad",
+        "/metrics/icp_rmse_mm", "/metrics/pushes_executed", "/log/decisions",
+    ] {
+        assert!(info.entities.contains_key(entity), "no {entity} in {:?}", info.entities.keys().collect::<Vec<_>>());
+    }
+    // The arms move during the pushes, not only where the loop looks.
+    let observations = info.entities["/world/camera/depth"].rows / 2;
+    assert!(info.entities["/world/robot/arms"].rows > 3 * observations, "{:?}", info.entities["/world/robot/arms"]);
+    let depth = &info.entities["/world/camera/depth"];
+    assert!(depth.archetypes.contains("DepthImage") && depth.archetypes.contains("Pinhole"), "{depth:?}");
+    assert!(info.entities["/world/plan/path"].archetypes.contains("LineStrips3D"));
+
+    // One step per cycle of the loop, as the MCAP archive counts them; one decision line each
+    // and the outcome.
+    let (_, stdout, _) = inhand(&["info", mcap.to_str().unwrap(), "--json"]);
+    let mcap_info = json(&stdout);
+    let steps = mcap_info["topics"].as_array().unwrap().iter().find(|t| t["topic"] == "/inhand/step").unwrap()["message_count"]
+        .as_u64()
+        .unwrap() as usize;
+    assert_eq!(info.step_count(), steps, "{info:?}");
+    assert_eq!(info.entities["/log/decisions"].rows, steps + 1);
+    let pushes = run["pushes_executed"].as_u64().unwrap() as usize;
+    assert!(info.entities["/metrics/pushes_executed"].rows >= pushes);
+
+    // `inhand info` reads it too.
+    let (code, stdout, stderr) = inhand(&["info", rrd.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let shown = json(&stdout);
+    assert_eq!(shown["format"], "rrd");
+    assert_eq!(shown["step_count"].as_u64(), Some(steps as u64));
+
+    // Replaying the MCAP writes a Rerun recording of the re-derived session.
+    let replayed = dir.path().join("replayed.rrd");
+    let (code, _, stderr) = inhand(&["replay", mcap.to_str().unwrap(), "--rrd", replayed.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let again = inhand::record::rrd_info(&replayed).expect("the replay's .rrd decodes");
+    assert!(again.entities.contains_key("/world/plan/path") && again.step_count() >= 1, "{again:?}");
+
+    match rerun_cli() {
+        Some(cli) => {
+            rerun_verify(&cli, &rrd);
+            rerun_verify(&cli, &replayed);
+        }
+        None => eprintln!("note: INHAND_RERUN_CLI unset, `rerun rrd verify` not run"),
+    }
+
+    // Not a Rerun file at all: a clear error.
+    let (code, _, stderr) = inhand(&["info", scenario.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("Rerun"), "{stderr}");
+}
+
+#[test]
+fn an_interrupted_session_still_finishes_both_recordings() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rrd, mcap) = (dir.path().join("stopped.rrd"), dir.path().join("stopped.mcap"));
+    let scenario = repo_path("scenarios/paper_hammer.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_inhand"))
+        .args(["run", "--scenario", scenario.to_str().unwrap(), "--max-pushes", "50"])
+        .arg("--rrd")
+        .arg(&rrd)
+        .arg("--mcap")
+        .arg(&mcap)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Press Ctrl-C as soon as the session has opened its recordings (the handler is installed
+    // before): the session stops at its next cycle.
+    let started = std::time::Instant::now();
+    while !(rrd.exists() && mcap.exists()) && started.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    let info = inhand::record::rrd_info(&rrd).expect("the .rrd was finalised");
+    assert!(!info.truncated, "{:?}", info.warning);
+    assert!(info.entities.contains_key("/world") && info.entities.contains_key("/log/decisions"), "{info:?}");
+    let (code, stdout, stderr) = inhand(&["info", mcap.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(json(&stdout)["truncated"], false, "the MCAP was closed with its summary");
+    if let Some(cli) = rerun_cli() {
+        rerun_verify(&cli, &rrd);
+    }
+}
