@@ -18,7 +18,7 @@ pub(super) struct InfoArgs {
 /// The first bytes of every MCAP file.
 const MCAP_MAGIC: &[u8] = b"\x89MCAP";
 
-fn is_mcap(path: &std::path::Path) -> Result<bool> {
+pub(super) fn is_mcap(path: &std::path::Path) -> Result<bool> {
     use std::io::Read;
     let mut head = [0u8; 5];
     let mut file = std::fs::File::open(path).map_err(|e| crate::Error::io(path, e))?;

@@ -1,8 +1,9 @@
-//! `inhand replay IN.mcap [--rrd OUT.rrd] [--json]`: perception and planning again on a
-//! recording's frames and joint states, compared with what the session decided.
+//! `inhand replay IN.mcap|IN.rrd [--rrd OUT.rrd] [--json]`: perception and planning again on a
+//! recording's frames and joint states, compared with what the session decided. The input's
+//! format is told by its content, not its name.
 
 use super::recordings;
-use crate::record::{read_recording, Recorders};
+use crate::record::{read_recording, read_rrd_recording, Recorders};
 use crate::session::replay;
 use crate::Result;
 use serde_json::json;
@@ -11,7 +12,7 @@ use std::path::PathBuf;
 /// Arguments of `inhand replay`.
 #[derive(Debug, clap::Args)]
 pub(super) struct ReplayArgs {
-    /// The recording (`.mcap`).
+    /// The recording (`.mcap` or `.rrd`).
     input: PathBuf,
     #[command(flatten)]
     rerun: recordings::RerunOutput,
@@ -21,7 +22,8 @@ pub(super) struct ReplayArgs {
 }
 
 pub(super) fn run(args: &ReplayArgs) -> Result<i32> {
-    let recording = read_recording(&args.input)?;
+    let format = if super::info::is_mcap(&args.input)? { "mcap" } else { "rrd" };
+    let recording = if format == "mcap" { read_recording(&args.input)? } else { read_rrd_recording(&args.input)? };
     if let Some(warning) = &recording.warning {
         eprintln!("inhand: warning: {}: {warning}", args.input.display());
     }
@@ -38,7 +40,7 @@ pub(super) fn run(args: &ReplayArgs) -> Result<i32> {
             "{}\n",
             json!({
                 "schema_version": 1,
-                "format": "mcap",
+                "format": format,
                 "truncated": report.truncated,
                 "steps": steps,
                 "max_contact_diff_m": report.max_contact_diff_m,

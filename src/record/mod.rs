@@ -24,6 +24,8 @@ mod rerun_recorder;
 mod rerun_scene;
 mod ros2;
 mod rrd_info;
+mod rrd_reader;
+mod rrd_replay_fields;
 
 pub use events::{
     EstimateRecord, GraspRecord, IcpRecord, PlaneChange, PlanRecord, PlannedPush, PoseRecord, PushRecord, RobotState,
@@ -32,6 +34,7 @@ pub use events::{
 pub use mcap_reader::{read_recording, recording_info, ObjectEstimate, RecordedFrame, Recording, RecordingInfo, TopicInfo};
 pub use rerun_recorder::{RerunRecorder, RerunSink, RERUN_APPLICATION_ID};
 pub use rrd_info::{rrd_info, RrdEntity, RrdInfo};
+pub use rrd_reader::read_rrd_recording;
 pub use mcap_writer::{
     frames, topics, McapRecorder, CHUNK_TARGET_BYTES, FINGER_JOINT_NAMES, RECORDED_DEPTH_SCALE, SESSION_METADATA,
 };

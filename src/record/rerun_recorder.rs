@@ -9,7 +9,7 @@ use super::rerun_scene::{
     f32_pose, f32x3, goal_marker, grasp_marker, object_in_world, plan_drawing, robot_drawing, GraspMarker,
     ESTIMATE_CYAN, FINGER_BLUE, GOAL_GREEN, PATH_RED, PUSH_ORANGE, TRUTH_MAGENTA,
 };
-use super::Recorder;
+use super::{rrd_replay_fields, Recorder};
 use crate::cloud::PointCloud;
 use crate::control::DualArmModel;
 use crate::geometry::Pose;
@@ -207,23 +207,27 @@ impl Recorder for RerunRecorder {
             info.version,
             info.scenario_toml
         );
-        self.log_static("session", &TextDocument::from_markdown(summary))?;
+        let fields = rrd_replay_fields::session_fields(info)?;
+        self.log_static(rrd_replay_fields::SESSION_ENTITY, &[&TextDocument::from_markdown(summary) as &dyn AsComponents, &fields])?;
         let scenario = Scenario::parse(&info.scenario_toml, std::path::Path::new(&info.scenario_path));
         match scenario.and_then(|s| Task::from_scenario(&s)) {
             Ok(task) => self.scene = Some(Scene { task }),
             Err(e) => tracing::warn!("the Rerun recording will not draw plans: {e}"),
         }
-        Ok(())
+        // The session's parameters go to the file first, so that any cut-off prefix replays.
+        let flushed = self.stream()?.flush_blocking();
+        flushed.map_err(|e| Error::file(&self.sink, format!("cannot write the Rerun recording: {e}")))
     }
 
     fn robot_state(&mut self, state: &RobotState) -> Result<()> {
         self.fingertip_in_world = Some(Pose::from(&state.fingertip_in_world));
+        self.set_time(self.step, state.time)?;
+        self.log(rrd_replay_fields::ROBOT_ENTITY, &rrd_replay_fields::robot_fields(state)?)?;
         if self.last_robot_drawn.is_some_and(|t| (state.time - t).abs() < ROBOT_DRAW_PERIOD_S) {
             return Ok(());
         }
         self.last_robot_drawn = Some(state.time);
         let Some(drawing) = robot_drawing(&self.model, state) else { return Ok(()) };
-        self.set_time(self.step, state.time)?;
         self.log("world/robot/arms", &LineStrips3D::new(drawing.arms).with_radii([0.025]).with_colors([[170, 170, 175, 255]]))?;
         let boxes = Boxes3D::from_centers_and_half_sizes(drawing.boxes.iter().map(|b| b.0), drawing.boxes.iter().map(|b| b.1))
             .with_quaternions(drawing.boxes.iter().map(|b| rerun::Quaternion::from_xyzw(b.2)))
@@ -243,10 +247,11 @@ impl Recorder for RerunRecorder {
         self.log("world/camera", &Transform3D::from_translation_rotation(t, rerun::Quaternion::from_xyzw(q)))?;
         let pinhole = Pinhole::from_focal_length_and_resolution([k.fx as f32, k.fy as f32], [k.width as f32, k.height as f32])
             .with_principal_point([k.cx as f32, k.cy as f32]);
-        self.log("world/camera/depth", &pinhole)?;
         let bytes: Vec<u8> = frame.depth.iter().flat_map(|d| d.to_le_bytes()).collect();
         let meter = (1.0 / k.depth_scale) as f32;
-        self.log("world/camera/depth", &DepthImage::from_gray16(bytes, [k.width, k.height]).with_meter(meter))?;
+        let image = DepthImage::from_gray16(bytes, [k.width, k.height]).with_meter(meter);
+        let fields = rrd_replay_fields::frame_fields(step, frame);
+        self.log(rrd_replay_fields::DEPTH_ENTITY, &[&pinhole as &dyn AsComponents, &image, &fields])?;
         let (w, h) = (k.width as usize, k.height as usize);
         let keep: Vec<bool> = (0..w * h).map(|i| (i % w) % FRAME_CLOUD_STRIDE == 0 && (i / w) % FRAME_CLOUD_STRIDE == 0).collect();
         if let Some(cloud) = back_project(frame, &frame.depth, Some(&keep))? {
@@ -276,6 +281,7 @@ impl Recorder for RerunRecorder {
             self.log_grasps(record, &fingertip, scene)?;
         }
         self.log_metrics(record, self.scene.as_ref())?;
+        self.log(rrd_replay_fields::STEPS_ENTITY, &rrd_replay_fields::step_fields(record)?)?;
         let pushed = record.push.as_ref().map_or(String::new(), |p| {
             format!("; push {} ({}){}", p.plan_index + 1, p.push.kind, if p.executed { "" } else { " not reachable" })
         });
@@ -297,6 +303,7 @@ impl Recorder for RerunRecorder {
             outcome.angle_error_rad
         );
         self.log("log/decisions", &TextLog::new(text))?;
+        self.log(rrd_replay_fields::OUTCOME_ENTITY, &rrd_replay_fields::outcome_fields(outcome)?)?;
         let stream = self.stream.take().ok_or_else(|| Error::file(&self.sink, "Rerun recording already finished"))?;
         let flushed = stream.flush_blocking();
         drop(stream);

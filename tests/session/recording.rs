@@ -205,3 +205,106 @@ fn an_interrupted_session_still_finishes_both_recordings() {
         rerun_verify(&cli, &rrd);
     }
 }
+
+#[test]
+fn the_rrd_of_a_session_replays_to_the_same_estimates_and_plans_as_its_mcap() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rrd, mcap) = (dir.path().join("both.rrd"), dir.path().join("both.mcap"));
+    let scenario = repo_path("scenarios/paper_glue_bottle.toml");
+    let (code, _, stderr) = inhand(&[
+        "run", "--scenario", scenario.to_str().unwrap(), "--seed", "2", "--rrd", rrd.to_str().unwrap(), "--mcap",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(code == 0 || code == 2, "{stderr}");
+    // The format is told by content: a copy of the .rrd named .mcap still replays as Rerun.
+    let disguised = dir.path().join("renamed.mcap");
+    std::fs::copy(&rrd, &disguised).unwrap();
+    let replay = |file: &std::path::Path| {
+        let (code, stdout, stderr) = inhand(&["replay", file.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 0, "{stderr}");
+        json(&stdout)
+    };
+    let (from_mcap, from_rrd) = (replay(&mcap), replay(&disguised));
+    assert_eq!(from_mcap["format"], "mcap");
+    assert_eq!(from_rrd["format"], "rrd");
+    assert_eq!(from_rrd["truncated"], false);
+    assert!(from_rrd["max_contact_diff_m"].as_f64().unwrap() <= 1e-5, "{from_rrd}");
+    assert!(from_rrd["max_angle_diff_rad"].as_f64().unwrap() <= 1e-5, "{from_rrd}");
+    let (a, b) = (from_mcap["steps"].as_array().unwrap(), from_rrd["steps"].as_array().unwrap());
+    assert!(!a.is_empty());
+    assert_eq!(a.len(), b.len(), "{from_mcap}\n{from_rrd}");
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(x["step"], y["step"]);
+        assert_eq!(x["pushes_planned"], y["pushes_planned"]);
+        let (cx, cy) = (x["contact"].as_array().unwrap(), y["contact"].as_array().unwrap());
+        for (u, v) in cx.iter().zip(cy) {
+            assert!((u.as_f64().unwrap() - v.as_f64().unwrap()).abs() <= 1e-5, "{x} vs {y}");
+        }
+        assert!((x["angle"].as_f64().unwrap() - y["angle"].as_f64().unwrap()).abs() <= 1e-5, "{x} vs {y}");
+    }
+
+    // Cut off mid-way: the prefix replays, with a warning.
+    let bytes = std::fs::read(&rrd).unwrap();
+    let cut = dir.path().join("cut.rrd");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let (code, stdout, stderr) = inhand(&["replay", cut.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("warning") && stderr.contains("cut off"), "{stderr}");
+    let partial = json(&stdout);
+    assert_eq!(partial["truncated"], true);
+    let partial_steps = partial["steps"].as_array().unwrap();
+    assert!(!partial_steps.is_empty() && partial_steps.len() <= b.len(), "{partial}");
+    assert_eq!(partial_steps[0], b[0], "the prefix replays as the whole file did");
+}
+
+#[test]
+fn an_rrd_without_depth_images_or_session_is_refused_with_what_is_missing() {
+    use inhand::record::{Recorder, RerunRecorder, RerunSink, SessionInfo, SessionOutcome, Verdict};
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("no_frames.rrd");
+    let mut recorder = RerunRecorder::create(&RerunSink::File(empty.clone())).unwrap();
+    let info = SessionInfo {
+        scenario_name: "x".into(),
+        scenario_toml: String::new(),
+        scenario_path: String::new(),
+        seed: 0,
+        open_loop: false,
+        max_pushes: 1,
+        version: "0".into(),
+        grasping_arm: "left".into(),
+        joint_names: Vec::new(),
+    };
+    recorder.start(&info).unwrap();
+    let outcome = SessionOutcome {
+        success: false,
+        seed: 0,
+        pushes_executed: 0,
+        replans: 0,
+        position_error_m: 0.0,
+        angle_error_rad: 0.0,
+        estimate_error_m: 0.0,
+        estimate_error_rad: 0.0,
+        verdict: Verdict::NoPlan,
+    };
+    recorder.finish(&outcome).unwrap();
+    let (code, _, stderr) = inhand(&["replay", empty.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("no depth images"), "{stderr}");
+
+    // Written by another program: no session parameters.
+    let other = dir.path().join("other.rrd");
+    let stream = rerun::RecordingStreamBuilder::new("someone_else").save(&other).unwrap();
+    stream.log("points", &rerun::Points3D::new([[0.0f32, 0.0, 0.0]])).unwrap();
+    stream.flush_blocking().unwrap();
+    drop(stream);
+    let (code, _, stderr) = inhand(&["replay", other.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("no session parameters"), "{stderr}");
+
+    // Not a recording at all.
+    let junk = dir.path().join("junk.rrd");
+    std::fs::write(&junk, b"definitely not rerun").unwrap();
+    let (code, _, stderr) = inhand(&["replay", junk.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+}
