@@ -55,3 +55,27 @@ pub(super) fn tip_contact(tip: &Cuboid, tip_pose: &Pose, mesh: &TriMesh, object_
         distance: contact.dist,
     })
 }
+
+/// Whether `point` (object coordinates) is inside the closed surface `mesh`: the parity of the
+/// crossings of a ray from it (a direction off the axes, so it does not graze box edges).
+pub(super) fn is_inside(mesh: &TriMesh, point: &Point3<f64>) -> bool {
+    use parry3d_f64::query::{Ray, RayCast};
+    let direction = Vector3::new(0.5773, 0.5774, 0.5775).normalize();
+    let mut origin = *point;
+    let mut crossings = 0;
+    for _ in 0..MAX_CROSSINGS {
+        match mesh.cast_local_ray(&Ray::new(origin, direction), f64::MAX, false) {
+            Some(toi) => {
+                crossings += 1;
+                origin += direction * (toi + RAY_STEP_M);
+            }
+            None => break,
+        }
+    }
+    crossings % 2 == 1
+}
+
+/// Crossings counted at most (a closed mesh has few along one ray).
+const MAX_CROSSINGS: usize = 64;
+/// How far past a crossing the next ray starts, metres.
+const RAY_STEP_M: f64 = 1e-7;

@@ -2,7 +2,7 @@
 //! in-hand push outcome (sections IV-B and V) driven by what the pusher actually does.
 
 use super::config::SimConfig;
-use super::contact::{tip_contact, PusherContact};
+use super::contact::{is_inside, tip_contact, PusherContact};
 use super::gripper::{GripperBox, GripperState};
 use super::objects::ObjectModel;
 use super::push::{PlanarMotion, PushErrors};
@@ -16,6 +16,9 @@ use rand_chacha::ChaCha8Rng;
 
 /// Bisection steps locating where along a step the pusher first touches the object.
 const ONSET_BISECTIONS: usize = 30;
+/// Penetration (metres) beyond which a pusher starting a step inside the object is taken to be
+/// left there by an undershooting push, not to be pressing on it.
+const STALE_PENETRATION_M: f64 = 1e-3;
 
 /// Longest grasp the gripper can close on (the YuMi's stroke is 50 mm; a margin for meshes), m.
 const MAX_GRASP_WIDTH: f64 = 0.2;
@@ -237,6 +240,12 @@ impl World {
             return PusherStepReport::untouched(None);
         };
         let contact_in_world = Some(contact.transformed(&self.fingertip_in_world));
+        // A pusher that starts a step inside the object (deeper than contact, or its tip inside
+        // the solid) is only there because the last push undershot (e_t < 0 leaves the object
+        // lagging the pusher): moving out of it is not a push.
+        if self.episode.is_none() && (contact.distance < -STALE_PENETRATION_M || self.tip_inside(old_pusher, &nominal)) {
+            return PusherStepReport::untouched(contact_in_world);
+        }
         let pusher_motion = PlanarMotion::from_displacement(&(new_pusher * onset.inverse()));
         if !contact.is_pressed_by(&pusher_motion) {
             return PusherStepReport::untouched(contact_in_world);
@@ -264,6 +273,14 @@ impl World {
             object_motion: slide.applied,
             stopped_at_border: slide.stopped_at_border,
         }
+    }
+
+    /// Whether the centre of the pusher's tip box at `pusher_in_fingertip` is inside the object
+    /// at `object_in_fingertip`.
+    fn tip_inside(&self, pusher_in_fingertip: &Pose, object_in_fingertip: &Pose) -> bool {
+        let (_, tip_in_pusher) = self.config.gripper.pusher_tip();
+        let centre = (pusher_in_fingertip * tip_in_pusher) * Point3::origin();
+        is_inside(self.object.mesh(), &object_in_fingertip.inverse_transform_point(&centre))
     }
 
     /// The pusher's contact (in F) at `pusher_in_fingertip` with the object at `object_in_fingertip`.

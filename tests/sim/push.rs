@@ -80,6 +80,26 @@ fn pusher_retreating_from_the_object_moves_nothing_but_reports_the_contact() {
 }
 
 #[test]
+fn retreating_after_an_undershooting_push_leaves_the_object_where_the_push_left_it() {
+    // A large slip: the first seeds give pushes that move the object far less than the pusher,
+    // which leaves the pusher's tip inside the object; backing out of it must not drag it back.
+    let config = SimConfig { slip: 0.6, coupling_rad_per_m: 0.0, coupling_m_per_rad: 0.0, ..SimConfig::default() };
+    let mut undershoots = 0;
+    for seed in 0..40 {
+        let mut world = translational_push_outcome(seed, 10, &config);
+        let pushed = world.object_in_fingertip();
+        if -world.contact_in_object().x > 0.02 {
+            continue; // the object kept up with the pusher: nothing left inside it
+        }
+        undershoots += 1;
+        let reports = translate_in_steps(&mut world, Vector3::new(-0.05, 0.0, 0.0), 25);
+        assert!(reports.iter().all(|r| !r.pressing), "seed {seed}: the retreat pressed on the object");
+        assert_eq!(world.object_in_fingertip(), pushed, "seed {seed}: the retreat moved the object");
+    }
+    assert!(undershoots >= 5, "only {undershoots} undershooting pushes in 40 seeds");
+}
+
+#[test]
 fn approach_from_a_distance_moves_the_object_only_by_the_in_contact_part() {
     let gap = 0.004;
     let start = pusher_at(Point3::new(-HALF_LENGTH - gap, 0.0, 0.0), -Vector3::x());
