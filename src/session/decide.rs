@@ -98,11 +98,22 @@ pub(super) fn motion_of(push: &Push) -> (Vector2<f64>, f64) {
     }
 }
 
-/// After executing `plan`'s first push from `object_in_fingertip`: the object pose it should
-/// have produced, and the registration guesses (that motion scaled by each hypothesis, since
-/// slip makes the real motion differ).
+/// The part of `push` the closed loop executes before looking again: a translation longer than
+/// [`SessionConfig::max_step_translation_m`] is shortened to it (same push point and direction).
+pub(super) fn closed_loop_step(config: &SessionConfig, push: &Push) -> Push {
+    match push.motion {
+        PushMotion::Translation(t) if t.norm() > config.max_step_translation_m => {
+            Push { motion: PushMotion::Translation(t * (config.max_step_translation_m / t.norm())), ..*push }
+        }
+        _ => *push,
+    }
+}
+
+/// After executing (the closed-loop step of) `plan`'s first push from `object_in_fingertip`: the
+/// object pose it should have produced, and the registration guesses (that motion scaled by
+/// each hypothesis, since slip makes the real motion differ).
 pub(super) fn guesses_after(config: &SessionConfig, object_in_fingertip: &Pose, plan: &Plan) -> (Pose, Vec<Pose>) {
-    let (translation, rotation) = motion_of(&plan.pushes[0]);
+    let (translation, rotation) = motion_of(&closed_loop_step(config, &plan.pushes[0]));
     let expected = predicted_object_in_fingertip(object_in_fingertip, &plan.plane, &translation, rotation);
     let guesses = config
         .perception

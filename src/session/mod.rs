@@ -61,6 +61,11 @@ pub struct SessionConfig {
     pub max_unreachable: usize,
     /// How many standard deviations of the estimate are taken off the tolerances.
     pub stop_margin_sigmas: f64,
+    /// The closed loop slides the contact at most this far per push, metres: a longer planned
+    /// translation is executed in steps, each re-planned from a new estimate, so that slip is
+    /// caught before it overshoots past what the pusher can correct. Open loop executes the plan
+    /// as planned.
+    pub max_step_translation_m: f64,
     /// Floor of the position uncertainty (systematic errors the ICP figure does not see), m.
     pub min_position_uncertainty_m: f64,
     /// Floor of the angle uncertainty, rad.
@@ -81,6 +86,7 @@ impl Default for SessionConfig {
             max_looks: 3,
             max_unreachable: 6,
             stop_margin_sigmas: 3.0,
+            max_step_translation_m: 0.025,
             min_position_uncertainty_m: 0.001,
             min_angle_uncertainty_rad: 0.005,
             perception: PerceptionConfig::default(),

@@ -137,7 +137,7 @@ impl Session<'_> {
                         return Ok(verdict);
                     }
                 };
-                let Some(first) = plan.pushes.first().copied() else {
+                let Some(first) = plan.pushes.first().map(|p| decide::closed_loop_step(self.config, p)) else {
                     self.record(Some(&estimate), None, None, "no_plan")?;
                     return Ok(Verdict::NoPlan);
                 };

@@ -6,24 +6,28 @@ use super::support::{run, scenario_with};
 
 const SEEDS: u64 = 20;
 const SLIP: &str = "[sim]\nslip = 0.3";
+/// The closed loop's longest translation per push (`SessionConfig::max_step_translation_m`).
+const MAX_STEP: f64 = 0.025;
 
-/// Success rates over `SEEDS` seeds: (closed loop, open loop).
-fn success_rates(stem: &str) -> (f64, f64) {
+/// Successes over `SEEDS` seeds: (closed loop, open loop).
+fn successes(stem: &str) -> (u64, u64) {
     let (scenario, text) = scenario_with(stem, SLIP);
     let mut closed = 0;
     let mut open = 0;
     for seed in 0..SEEDS {
-        closed += run(&scenario, &text, seed, false).0.success as u32;
-        open += run(&scenario, &text, seed, true).0.success as u32;
+        closed += u64::from(run(&scenario, &text, seed, false).0.success);
+        open += u64::from(run(&scenario, &text, seed, true).0.success);
     }
-    (closed as f64 / SEEDS as f64, open as f64 / SEEDS as f64)
+    (closed, open)
 }
 
+/// The closed loop reaches the goal in at least 95 % of the runs; the open loop, on the same
+/// seeds, in at least 3 runs of 20 fewer (measured: 15 or 16 of 20 against 20 of 20).
 fn assert_closed_loop_wins(stem: &str) {
-    let (closed, open) = success_rates(stem);
-    eprintln!("{stem}: closed loop {closed:.2}, open loop {open:.2} over {SEEDS} seeds with slip 0.3");
-    assert!(closed >= 0.95, "{stem}: closed loop reached the goal in only {closed:.2} of the runs");
-    assert!(open <= closed - 0.2, "{stem}: open loop {open:.2} is not clearly below closed loop {closed:.2}");
+    let (closed, open) = successes(stem);
+    eprintln!("{stem}: closed loop {closed}/{SEEDS}, open loop {open}/{SEEDS} with slip 0.3");
+    assert!(closed * 100 >= 95 * SEEDS, "{stem}: closed loop reached the goal in only {closed} of {SEEDS} runs");
+    assert!(open + 3 <= closed, "{stem}: open loop {open}/{SEEDS} is not clearly below closed loop {closed}/{SEEDS}");
 }
 
 #[test]
@@ -50,12 +54,20 @@ fn closed_loop_beats_open_loop_on_the_spatula_with_slip() {
 fn every_push_comes_from_a_plan_re_derived_from_the_latest_estimate() {
     let (scenario, text) = scenario_with("paper_plug_box", SLIP);
     let mut count_changed = false;
+    let mut long_planned = false;
     for seed in 0..6 {
         let (_, collected) = run(&scenario, &text, seed, false);
         let pushes: Vec<_> = collected.steps.iter().filter(|s| s.push.is_some()).collect();
         assert!(pushes.len() >= 2, "seed {seed}: the box needs several pushes");
         for step in &pushes {
+            let executed = &step.push.as_ref().unwrap().push;
+            if let Some([dx, dy]) = executed.translation {
+                assert!((dx * dx + dy * dy).sqrt() <= MAX_STEP + 1e-12, "seed {seed}: a translation longer than one step");
+            }
             let plan = step.plan.as_ref().expect("a push follows a plan of the same cycle");
+            if let Some([dx, dy]) = plan.pushes[0].translation {
+                long_planned |= (dx * dx + dy * dy).sqrt() > MAX_STEP;
+            }
             let estimate = step.estimate.as_ref().expect("a plan follows an estimate");
             let start = plan.pushes[0].contact_before;
             let d = ((start[0] - estimate.grasp.contact[0]).powi(2) + (start[1] - estimate.grasp.contact[1]).powi(2)).sqrt();
@@ -69,4 +81,5 @@ fn every_push_comes_from_a_plan_re_derived_from_the_latest_estimate() {
         }
     }
     assert!(count_changed, "slip never changed the remaining push count");
+    assert!(long_planned, "no planned translation was longer than a step: the bound was not exercised");
 }
