@@ -84,7 +84,7 @@ fn icp_reports_a_plane_seen_from_above_as_degenerate() {
     let result = register(&blade, &model_of(&mesh), &disturbed(&truth, 2.0, 0.005), &IcpConfig::default())
         .expect("valid config");
     assert_eq!(result.status, IcpStatus::Degenerate, "{result:?}");
-    assert!(!result.converged && result.conditioning < 1e-3);
+    assert!(!result.converged && result.conditioning < IcpConfig::default().min_conditioning, "{result:?}");
 }
 
 fn cylinder_cloud(points: usize, seed: u64, visible_half_length: f64) -> PointCloud {
