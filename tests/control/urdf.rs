@@ -6,7 +6,6 @@ use inhand::nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-const URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/yumi/urdf/yumi.urdf");
 
 #[derive(Debug, Clone)]
 struct UrdfJoint {
@@ -38,7 +37,7 @@ fn tag<'a>(block: &'a str, name: &str) -> Option<&'a str> {
 }
 
 fn parse_joints() -> Vec<UrdfJoint> {
-    let text = std::fs::read_to_string(URDF).expect("the YuMi URDF in ../shared/data");
+    let text = std::fs::read_to_string(crate::support::shared_data("yumi/urdf/yumi.urdf")).expect("the YuMi URDF reads");
     let mut joints = Vec::new();
     let mut rest = text.as_str();
     while let Some(start) = rest.find("<joint name=") {

@@ -6,11 +6,10 @@ use inhand::nalgebra::{Point3, Vector3};
 use inhand::parry3d::query::{Ray, RayCast};
 use inhand::parry3d::shape::TriMesh;
 use inhand::perception::{CameraIntrinsics, DepthFrame, back_project};
-use std::path::PathBuf;
 
 /// A YCB mesh from the shared data folder.
 pub(super) fn ycb(name: &str) -> TriMesh {
-    let path = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/ycb")).join(format!("{name}.stl"));
+    let path = crate::support::shared_data(&format!("ycb/{name}.stl"));
     load_mesh(&path, 1.0).expect("the shared YCB meshes are readable")
 }
 

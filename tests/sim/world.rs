@@ -8,7 +8,6 @@ use inhand::parry3d::query::{Ray, RayCast};
 use inhand::sim::{
     object_in_fingertip, CameraConfig, DepthCamera, ObjectModel, ProceduralShape, SimConfig, SurfaceLabel, World,
 };
-use std::path::Path;
 
 fn far_pusher() -> Pose {
     pusher_at(Point3::new(0.0, -0.3, 0.0), -Vector3::y())
@@ -44,8 +43,8 @@ fn grasp_is_settled_onto_the_surface_and_refused_off_the_object() {
 
 #[test]
 fn ycb_mesh_in_metres_is_held_seen_and_pushed() {
-    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/ycb/009_gelatin_box.stl"));
-    let object = ObjectModel::from_mesh(load_mesh(path, 1.0).unwrap());
+    let path = crate::support::shared_data("ycb/009_gelatin_box.stl");
+    let object = ObjectModel::from_mesh(load_mesh(&path, 1.0).unwrap());
     let aabb = object.mesh().local_aabb();
     let above = Point3::new(aabb.center().x, aabb.center().y, aabb.maxs.z + 0.01);
     let ray = Ray::new(above, -Vector3::z());
