@@ -8,7 +8,8 @@ use rerun::blueprint::{
 
 /// The default blueprint (a user's own layout in the viewer takes precedence once saved).
 pub(super) fn session_blueprint() -> Blueprint {
-    let scene = Spatial3DView::new("scene").with_origin("/world");
+    // The depth image is shown in its own view; in 3-D its back-projected cloud stands for it.
+    let scene = Spatial3DView::new("scene").with_origin("/world").with_contents(["+ /world/**", "- /world/camera/depth"]);
     let depth = Spatial2DView::new("depth camera").with_origin("/world/camera/depth");
     let position = TimeSeriesView::new("position errors (mm)")
         .with_origin("/metrics")

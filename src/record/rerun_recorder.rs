@@ -124,23 +124,21 @@ impl RerunRecorder {
         if value.is_finite() { self.log(&format!("metrics/{name}"), &Scalars::single(value)) } else { Ok(()) }
     }
 
-    fn log_marker(&self, entity: &str, marker: &GraspMarker, color: [u8; 4], label: &str) -> Result<()> {
-        let arrows = Arrows3D::from_vectors([marker.finger])
-            .with_origins([marker.contact])
-            .with_colors([color])
-            .with_radii([0.0015])
-            .with_labels([label]);
+    /// A grasp as an arrow from its contact along the finger; the entity path names it (labels in
+    /// the 3-D view would hide the object).
+    fn log_marker(&self, entity: &str, marker: &GraspMarker, color: [u8; 4]) -> Result<()> {
+        let arrows = Arrows3D::from_vectors([marker.finger]).with_origins([marker.contact]).with_colors([color]).with_radii([0.0015]);
         self.log(entity, &arrows)
     }
 
     fn log_grasps(&self, record: &StepRecord, fingertip: &Pose, scene: &Scene) -> Result<()> {
         let plane = &scene.task.plane;
         if let Some(estimate) = &record.estimate {
-            self.log_marker("world/grasp/estimate", &grasp_marker(plane, fingertip, &estimate.grasp), ESTIMATE_CYAN, "estimate")?;
+            self.log_marker("world/grasp/estimate", &grasp_marker(plane, fingertip, &estimate.grasp), ESTIMATE_CYAN)?;
             let object = object_in_world(fingertip, &estimate.grasp);
             let goal = &scene.task.goal;
             let goal = goal_marker(plane, &object, [goal.contact.x, goal.contact.y], goal.angle);
-            self.log_marker("world/goal", &goal, GOAL_GREEN, "goal")?;
+            self.log_marker("world/goal", &goal, GOAL_GREEN)?;
             if let Some(plan) = &record.plan {
                 let drawing = plan_drawing(plane, &object, plan);
                 self.log("world/plan/path", &LineStrips3D::new([drawing.path]).with_colors([PATH_RED]).with_radii([0.001]))?;
@@ -149,19 +147,17 @@ impl RerunRecorder {
                     .with_colors([FINGER_BLUE])
                     .with_radii([0.0008]);
                 self.log("world/plan/fingers", &fingers)?;
-                let labels = plan.pushes.iter().enumerate().map(|(i, p)| format!("{} {}", i + 1, p.kind));
                 let pushes = Arrows3D::from_vectors(drawing.pushes.iter().map(|p| p.1))
                     .with_origins(drawing.pushes.iter().map(|p| p.0))
                     .with_colors([PUSH_ORANGE])
-                    .with_radii([0.0012])
-                    .with_labels(labels);
+                    .with_radii([0.0012]);
                 self.log("world/plan/pushes", &pushes)?;
             } else {
                 self.log("world/plan", &Clear::recursive())?;
             }
         }
         if let Some(truth) = &record.truth {
-            self.log_marker("world/grasp/truth", &grasp_marker(plane, fingertip, truth), TRUTH_MAGENTA, "true grasp")?;
+            self.log_marker("world/grasp/truth", &grasp_marker(plane, fingertip, truth), TRUTH_MAGENTA)?;
         }
         Ok(())
     }
