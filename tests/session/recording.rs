@@ -308,3 +308,47 @@ fn an_rrd_without_depth_images_or_session_is_refused_with_what_is_missing() {
     assert_eq!(code, 1, "{stderr}");
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
 }
+
+#[test]
+fn a_session_killed_at_any_moment_leaves_recordings_that_replay_up_to_the_cut() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = repo_path("scenarios/paper_plug_box.toml");
+    // Kill moments spread over a session (it records ~1 MB of MCAP): after 20 %, 50 % and 80 %.
+    for (i, fraction) in [0.2, 0.5, 0.8].into_iter().enumerate() {
+        let (rrd, mcap) = (dir.path().join(format!("killed{i}.rrd")), dir.path().join(format!("killed{i}.mcap")));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_inhand"))
+            .args(["run", "--scenario", scenario.to_str().unwrap(), "--seed", "5"])
+            .arg("--rrd")
+            .arg(&rrd)
+            .arg("--mcap")
+            .arg(&mcap)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let target = (1_000_000.0 * fraction) as u64;
+        let started = std::time::Instant::now();
+        while std::fs::metadata(&mcap).map_or(0, |m| m.len()) < target && started.elapsed().as_secs() < 120 {
+            if child.try_wait().unwrap().is_some() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        let _ = child.kill(); // SIGKILL: no handler runs, nothing is finalised
+        let _ = child.wait();
+        let (code, stdout, stderr) = inhand(&["info", mcap.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 0, "kill at {fraction}: {stderr}");
+        let info = json(&stdout);
+        let (code, stdout, stderr) = inhand(&["replay", mcap.to_str().unwrap(), "--json"]);
+        if info["truncated"] == true {
+            assert!(stderr.contains("warning"), "kill at {fraction}: {stderr}");
+        }
+        assert_eq!(code, 0, "kill at {fraction}: {stderr}");
+        let replayed = json(&stdout);
+        assert!(replayed["max_contact_diff_m"].as_f64().unwrap() <= 1e-9, "kill at {fraction}: {replayed}");
+        // The .rrd is either readable up to the cut or, killed before its first flush, refused
+        // with a clear one-line error (never a panic).
+        let (code, _, stderr) = inhand(&["replay", rrd.to_str().unwrap(), "--json"]);
+        assert!(code == 0 || (code == 1 && stderr.trim().lines().count() == 1), "kill at {fraction}: {code} {stderr}");
+    }
+}
