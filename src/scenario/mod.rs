@@ -50,6 +50,8 @@ pub struct Scenario {
     pub robot: crate::control::RobotConfig,
     /// The simulator's errors (`[sim]`).
     pub sim: crate::sim::SimConfig,
+    /// Deliberate faults of the simulated lab (`[faults]`; none by default).
+    pub faults: crate::sim::Faults,
     /// The perception pipeline of a session (`[perception]`).
     pub perception: crate::session::PerceptionConfig,
 }
@@ -69,6 +71,8 @@ struct ScenarioFile {
     robot: crate::control::RobotConfig,
     #[serde(default)]
     sim: crate::sim::SimConfig,
+    #[serde(default)]
+    faults: crate::sim::Faults,
     #[serde(default)]
     perception: crate::session::PerceptionConfig,
 }
@@ -127,6 +131,7 @@ impl Scenario {
         file.planner.validate().map_err(|e| invalid(e.to_string()))?;
         file.robot.validate().map_err(|e| invalid(e.to_string()))?;
         file.sim.validate().map_err(|e| invalid(e.to_string()))?;
+        file.faults.validate().map_err(|e| invalid(e.to_string()))?;
         Ok(Self {
             name: file.name,
             path: path.to_path_buf(),
@@ -137,6 +142,7 @@ impl Scenario {
             camera: file.camera,
             robot: file.robot,
             sim: file.sim,
+            faults: file.faults,
             perception: file.perception,
         })
     }

@@ -59,6 +59,9 @@ pub struct SessionConfig {
     pub max_looks: usize,
     /// Re-plans around unreachable push points before `no_plan`.
     pub max_unreachable: usize,
+    /// Pushes in a row whose guarded approach found no object (the pusher is not where the
+    /// controller believes) before the loop stops with `no_plan`.
+    pub max_missed_pushes: usize,
     /// How many standard deviations of the estimate are taken off the tolerances.
     pub stop_margin_sigmas: f64,
     /// The closed loop slides the contact at most this far per push, metres: a longer planned
@@ -85,6 +88,7 @@ impl Default for SessionConfig {
             open_loop: false,
             max_looks: 3,
             max_unreachable: 6,
+            max_missed_pushes: 3,
             stop_margin_sigmas: 3.0,
             max_step_translation_m: 0.025,
             min_position_uncertainty_m: 0.001,

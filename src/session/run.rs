@@ -9,7 +9,9 @@ use super::decide;
 use super::recorded_arms::{robot_state, RecordedArms};
 use super::task::{predicted_object_in_fingertip, Task};
 use super::{PlanningModel, SessionConfig};
-use crate::control::{execute_push, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, RobotConfig};
+use crate::control::{
+    execute_push, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
+};
 use crate::geometry::{PlanarGrasp, Pose};
 use crate::planner::{Coverage, Plan, Push, PushMotion};
 use crate::record::{
@@ -65,6 +67,7 @@ pub fn run_session(
         plans: 0,
         last: None,
         last_frame_times: Vec::new(),
+        missed_in_a_row: 0,
     };
     let result = session.run(info.seed);
     let outcome = match &result {
@@ -95,6 +98,8 @@ struct Session<'a> {
     last: Option<Estimate>,
     /// Timestamps of the frames behind the latest estimate.
     last_frame_times: Vec<f64>,
+    /// Executed pushes in a row whose guarded approach touched nothing.
+    missed_in_a_row: usize,
 }
 
 /// What one observation left the loop with.
@@ -153,6 +158,11 @@ impl Session<'_> {
                 return Ok(Verdict::NoPlan);
             }
             self.record_with_avoided(Some(&estimate), Some(&plan), Some(push_record), "push", &avoid)?;
+            if self.missed_in_a_row >= self.config.max_missed_pushes {
+                let why = format!("no_plan: the pusher found no object in {} pushes in a row", self.missed_in_a_row);
+                self.record(None, None, None, &why)?;
+                return Ok(Verdict::NoPlan);
+            }
             (expected, guesses) = decide::guesses_after(self.config, &object_in_fingertip, &plan);
         }
     }
@@ -287,6 +297,8 @@ impl Session<'_> {
             PushReport::Unreachable { step, outcome } => (false, vec![format!("unreachable at {step:?}: {outcome:?}")]),
             PushReport::Executed { steps } => {
                 self.clock += steps.iter().map(|s| s.duration).sum::<f64>();
+                let missed = steps.iter().any(|s| s.step == PushStep::GuardedApproach && s.outcome == StepOutcome::NoContact);
+                self.missed_in_a_row = if missed { self.missed_in_a_row + 1 } else { 0 };
                 (true, steps.iter().map(|s| format!("{:?}: {:?}", s.step, s.outcome)).collect())
             }
         };

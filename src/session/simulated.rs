@@ -7,14 +7,15 @@ use crate::control::{Arm, Contact, DualArm, GripperCommand, JointVector};
 use crate::geometry::Pose;
 use crate::perception::DepthFrame;
 use crate::scenario::Scenario;
-use crate::sim::{DepthCamera, SimRobot};
+use crate::sim::{DepthCamera, Faults, SimRobot};
 use crate::{Error, Result};
 use std::cell::RefCell;
 use std::rc::Rc;
 
-/// The simulated arms (a handle on the shared simulator).
+/// The simulated arms (a handle on the shared simulator) and the scenario's deliberate faults
+/// (applied after every step, each once its push count is reached).
 #[derive(Debug, Clone)]
-pub struct SimArms(Rc<RefCell<SimRobot>>);
+pub struct SimArms(Rc<RefCell<SimRobot>>, Faults);
 
 /// The simulated depth camera and the simulator's truth.
 #[derive(Debug)]
@@ -22,6 +23,7 @@ pub struct SimCamera {
     robot: Rc<RefCell<SimRobot>>,
     camera: DepthCamera,
     next_frame: u64,
+    faults: Faults,
 }
 
 /// Builds the simulated lab of a scenario: its object in the scenario's grasp, the YuMi in the
@@ -34,7 +36,8 @@ pub fn simulated_lab(scenario: &Scenario, task: &Task, seed: u64) -> Result<(Sim
     let robot = SimRobot::new(object, task.initial_object_in_fingertip, &scenario.robot, sim)?;
     let camera = DepthCamera::new(&scenario.camera, robot.world())?;
     let robot = Rc::new(RefCell::new(robot));
-    Ok((SimArms(robot.clone()), SimCamera { robot, camera, next_frame: 0 }))
+    let faults = scenario.faults.clone();
+    Ok((SimArms(robot.clone(), faults.clone()), SimCamera { robot, camera, next_frame: 0, faults }))
 }
 
 impl SimArms {
@@ -55,7 +58,10 @@ impl DualArm for SimArms {
         self.0.borrow().finger_position(arm)
     }
     fn command_joint_velocities(&mut self, joint_velocities: &JointVector, dt: f64) -> Result<()> {
-        self.0.borrow_mut().command_joint_velocities(joint_velocities, dt)
+        let mut robot = self.0.borrow_mut();
+        robot.command_joint_velocities(joint_velocities, dt)?;
+        robot.world_mut().apply_faults(&self.1);
+        Ok(())
     }
     fn command_gripper(&mut self, arm: Arm, command: GripperCommand) -> Result<()> {
         self.0.borrow_mut().command_gripper(arm, command)
@@ -68,9 +74,10 @@ impl DualArm for SimArms {
 impl DepthSource for SimCamera {
     fn capture(&mut self, time: f64) -> Result<Option<DepthFrame>> {
         let robot = self.robot.borrow();
-        let rendered = self.camera.render(robot.world(), self.next_frame, time)?;
+        let mut frame = self.camera.render(robot.world(), self.next_frame, time)?.frame;
+        self.faults.damage_frame(self.next_frame, &mut frame.depth, frame.intrinsics.width as usize);
         self.next_frame += 1;
-        Ok(Some(rendered.frame))
+        Ok(Some(frame))
     }
 }
 

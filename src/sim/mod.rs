@@ -90,6 +90,7 @@
 mod camera;
 mod config;
 mod contact;
+mod faults;
 mod grasp;
 mod gripper;
 mod noise;
@@ -98,10 +99,12 @@ mod push;
 mod robot;
 mod surface;
 mod world;
+mod world_faults;
 
 pub use camera::{CameraConfig, DepthCamera, RenderedFrame};
 pub use config::{GripperGeometry, SimConfig};
 pub use contact::PusherContact;
+pub use faults::Faults;
 pub use grasp::object_in_fingertip;
 pub use gripper::{GripperBox, GripperState, SurfaceLabel};
 pub use noise::DepthNoise;

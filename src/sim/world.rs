@@ -36,6 +36,10 @@ pub struct World {
     table_height: f64,
     rng: ChaCha8Rng,
     episode: Option<Episode>,
+    /// Push contact episodes that have ended.
+    pushes_completed: usize,
+    /// Deliberate faults in effect (see `world_faults.rs`).
+    pub(super) faults: super::world_faults::FaultState,
 }
 
 /// A push contact episode: its errors, and where the object would be without them (the pusher's
@@ -112,7 +116,20 @@ impl World {
             pusher_gripper: GripperState::Closed,
             table_height,
             episode: None,
+            pushes_completed: 0,
+            faults: Default::default(),
         })
+    }
+
+    /// Replaces the grasp (deliberate faults only; pushes go through the push model).
+    pub(super) fn set_object_in_fingertip(&mut self, object_in_fingertip: Pose) {
+        self.object_in_fingertip = object_in_fingertip;
+        self.episode = None;
+    }
+
+    /// Push contact episodes that have ended so far.
+    pub fn pushes_completed(&self) -> usize {
+        self.pushes_completed
     }
 
     /// The parameters.
@@ -219,16 +236,22 @@ impl World {
     /// through the contact and an in-plane translation), with this episode's errors, keeping
     /// the fingertip on the object's slice and stopping at its border.
     pub fn move_grippers(&mut self, new_fingertip_in_world: Pose, new_pusher_in_world: Pose) -> PusherStepReport {
+        let new_pusher_in_world = self.faults.actual_pusher(&new_pusher_in_world);
         let old_pusher_in_fingertip = self.fingertip_in_world.inv_mul(&self.pusher_in_world);
         let new_pusher_in_fingertip = new_fingertip_in_world.inv_mul(&new_pusher_in_world);
         self.fingertip_in_world = new_fingertip_in_world;
         self.pusher_in_world = new_pusher_in_world;
+        if let Some(object_in_world) = self.faults.released {
+            // Out of the hand: it lies where it fell, whatever the grippers do.
+            self.object_in_fingertip = new_fingertip_in_world.inv_mul(&object_in_world);
+            return PusherStepReport::untouched(None);
+        }
         let report = self.push_in_fingertip(&old_pusher_in_fingertip, &new_pusher_in_fingertip);
         let still_touching = self.episode.is_some_and(|e| {
             self.contact_in_fingertip(&new_pusher_in_fingertip, &e.nominal_object_in_fingertip).is_some()
         });
-        if !still_touching {
-            self.episode = None;
+        if !still_touching && self.episode.take().is_some() {
+            self.pushes_completed += 1;
         }
         report
     }
