@@ -2,6 +2,7 @@
 
 mod cli;
 mod control;
+mod fuzz;
 mod perception;
 mod planner;
 mod record;

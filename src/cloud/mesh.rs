@@ -11,6 +11,7 @@ use std::path::Path;
 /// Loads an STL (binary or ASCII) or OBJ mesh, multiplying coordinates by `scale` (1.0 for files
 /// in metres, 0.001 for millimetres).
 pub fn load_mesh(path: &Path, scale: f64) -> Result<TriMesh> {
+    crate::files::check_size(path, crate::files::MAX_GEOMETRY_BYTES, "a mesh")?;
     if !(scale.is_finite() && scale > 0.0) {
         return Err(Error::InvalidConfig(format!("mesh scale {scale} must be positive")));
     }

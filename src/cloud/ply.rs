@@ -10,6 +10,7 @@ use std::path::Path;
 
 /// Reads a PLY file's vertices as a cloud (with normals when all of nx, ny, nz are present).
 pub fn read_ply(path: &Path) -> Result<PointCloud> {
+    crate::files::check_size(path, crate::files::MAX_GEOMETRY_BYTES, "a point cloud")?;
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let mut reader = std::io::BufReader::new(file);
     let parser = ply_rs::parser::Parser::<DefaultElement>::new();

@@ -91,6 +91,7 @@ fn pose_from_json(pose: PoseJson) -> Result<Pose> {
 
 /// Reads a camera file (see the module docs).
 pub fn read_camera_json(path: &Path) -> Result<CameraConfig> {
+    crate::files::check_size(path, crate::files::MAX_TEXT_BYTES, "a camera description")?;
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     parse_camera_json(&text).map_err(|e| Error::file(path, e.to_string()))
 }

@@ -24,7 +24,9 @@ pub struct RawImage<T> {
 
 /// Decodes an image file into an OpenCV matrix, unchanged (bit depth and channels kept).
 fn decode(path: &Path) -> Result<Mat> {
+    crate::files::check_size(path, crate::files::MAX_IMAGE_BYTES, "an image")?;
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    crate::files::check_png_dimensions(path, &bytes)?;
     let buffer = Vector::<u8>::from_slice(&bytes);
     let image = imgcodecs::imdecode(&buffer, imgcodecs::IMREAD_UNCHANGED)
         .map_err(|e| Error::file(path, format!("not a readable image: {e}")))?;

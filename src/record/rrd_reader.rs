@@ -120,6 +120,10 @@ impl RowReader<'_> {
 
 /// Reads the session of an `.rrd` written by `inhand run --rrd`.
 pub fn read_rrd_recording(path: &Path) -> Result<Recording> {
+    super::rrd_info::guard_decoder(path, || read(path))
+}
+
+fn read(path: &Path) -> Result<Recording> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let mut rows: Vec<(RowId, Row)> = Vec::new();
     let (mut messages, mut warning) = (0usize, None);

@@ -26,8 +26,6 @@ use nalgebra::{Point3, Unit, Vector2, Vector3};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-/// The largest scenario file read, bytes (a scenario is a few hundred bytes).
-const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 
 /// A parsed, validated scenario.
 #[derive(Debug, Clone)]
@@ -96,10 +94,7 @@ struct GoalTable {
 impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Self> {
-        let size = std::fs::metadata(path).map_err(|e| Error::io(path, e))?.len();
-        if size > MAX_SCENARIO_BYTES {
-            return Err(Error::file(path, format!("{size} bytes is too large for a scenario")));
-        }
+        crate::files::check_size(path, crate::files::MAX_TEXT_BYTES, "a scenario")?;
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         Self::parse(&text, path)
     }
