@@ -5,7 +5,7 @@ use inhand::cloud::PointCloud;
 use inhand::geometry::Pose;
 use inhand::nalgebra::Point3;
 use inhand::perception::{CameraIntrinsics, DepthFrame};
-use inhand::record::{McapRecorder, Recorder, RerunRecorder, RerunSink, RobotState, SessionInfo, SessionOutcome, Verdict};
+use inhand::record::{McapRecorder, Recorder, RerunRecorder, RerunSink, RobotState, SessionInfo};
 use std::sync::OnceLock;
 
 /// The shipped scenarios and the test fixtures, as text.
@@ -74,16 +74,5 @@ fn record_small_session(recorder: &mut dyn Recorder) {
         let model = PointCloud::new(vec![Point3::new(0.0, 0.0, 0.0), Point3::new(0.01, 0.0, 0.0)], None).expect("cloud");
         recorder.object_model(k, k as f64 + 0.6, &model, &Pose::translation(0.4, 0.1, 0.28)).expect("model");
     }
-    let outcome = SessionOutcome {
-        success: false,
-        seed: 1,
-        pushes_executed: 0,
-        replans: 0,
-        position_error_m: 0.0,
-        angle_error_rad: 0.0,
-        estimate_error_m: 0.0,
-        estimate_error_rad: 0.0,
-        verdict: Verdict::NoPlan,
-    };
-    recorder.finish(&outcome).expect("finish");
+    recorder.finish(&crate::support::no_plan_outcome()).expect("finish");
 }

@@ -9,6 +9,28 @@ fn inhand(args: &[&str]) -> (i32, String, String) {
     (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
 }
 
+/// `inhand run` on `scenario` with `extra` arguments, recording to `rrd` and `mcap`, in the
+/// background (stdout discarded).
+fn spawn_recorded_run(
+    scenario: &std::path::Path,
+    extra: &[&str],
+    rrd: &std::path::Path,
+    mcap: &std::path::Path,
+    stderr: std::process::Stdio,
+) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_inhand"))
+        .args(["run", "--scenario", scenario.to_str().unwrap()])
+        .args(extra)
+        .arg("--rrd")
+        .arg(rrd)
+        .arg("--mcap")
+        .arg(mcap)
+        .stdout(std::process::Stdio::null())
+        .stderr(stderr)
+        .spawn()
+        .unwrap()
+}
+
 fn json(text: &str) -> serde_json::Value {
     serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
 }
@@ -173,16 +195,7 @@ fn an_interrupted_session_still_finishes_both_recordings() {
     let dir = tempfile::tempdir().unwrap();
     let (rrd, mcap) = (dir.path().join("stopped.rrd"), dir.path().join("stopped.mcap"));
     let scenario = repo_path("scenarios/paper_hammer.toml");
-    let child = Command::new(env!("CARGO_BIN_EXE_inhand"))
-        .args(["run", "--scenario", scenario.to_str().unwrap(), "--max-pushes", "50"])
-        .arg("--rrd")
-        .arg(&rrd)
-        .arg("--mcap")
-        .arg(&mcap)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn_recorded_run(&scenario, &["--max-pushes", "50"], &rrd, &mcap, std::process::Stdio::piped());
     // Press Ctrl-C as soon as the session has opened its recordings (the handler is installed
     // before): the session stops at its next cycle.
     let started = std::time::Instant::now();
@@ -259,7 +272,7 @@ fn the_rrd_of_a_session_replays_to_the_same_estimates_and_plans_as_its_mcap() {
 
 #[test]
 fn an_rrd_without_depth_images_or_session_is_refused_with_what_is_missing() {
-    use inhand::record::{Recorder, RerunRecorder, RerunSink, SessionInfo, SessionOutcome, Verdict};
+    use inhand::record::{Recorder, RerunRecorder, RerunSink, SessionInfo};
     let dir = tempfile::tempdir().unwrap();
     let empty = dir.path().join("no_frames.rrd");
     let mut recorder = RerunRecorder::create(&RerunSink::File(empty.clone())).unwrap();
@@ -275,18 +288,7 @@ fn an_rrd_without_depth_images_or_session_is_refused_with_what_is_missing() {
         joint_names: Vec::new(),
     };
     recorder.start(&info).unwrap();
-    let outcome = SessionOutcome {
-        success: false,
-        seed: 0,
-        pushes_executed: 0,
-        replans: 0,
-        position_error_m: 0.0,
-        angle_error_rad: 0.0,
-        estimate_error_m: 0.0,
-        estimate_error_rad: 0.0,
-        verdict: Verdict::NoPlan,
-    };
-    recorder.finish(&outcome).unwrap();
+    recorder.finish(&crate::support::no_plan_outcome()).unwrap();
     let (code, _, stderr) = inhand(&["replay", empty.to_str().unwrap()]);
     assert_eq!(code, 1, "{stderr}");
     assert!(stderr.contains("no depth images"), "{stderr}");
@@ -316,16 +318,7 @@ fn a_session_killed_at_any_moment_leaves_recordings_that_replay_up_to_the_cut() 
     // Kill moments spread over a session (it records ~1 MB of MCAP): after 20 %, 50 % and 80 %.
     for (i, fraction) in [0.2, 0.5, 0.8].into_iter().enumerate() {
         let (rrd, mcap) = (dir.path().join(format!("killed{i}.rrd")), dir.path().join(format!("killed{i}.mcap")));
-        let mut child = Command::new(env!("CARGO_BIN_EXE_inhand"))
-            .args(["run", "--scenario", scenario.to_str().unwrap(), "--seed", "5"])
-            .arg("--rrd")
-            .arg(&rrd)
-            .arg("--mcap")
-            .arg(&mcap)
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .unwrap();
+        let mut child = spawn_recorded_run(&scenario, &["--seed", "5"], &rrd, &mcap, std::process::Stdio::null());
         let target = (1_000_000.0 * fraction) as u64;
         let started = std::time::Instant::now();
         while std::fs::metadata(&mcap).map_or(0, |m| m.len()) < target && started.elapsed().as_secs() < 120 {

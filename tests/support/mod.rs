@@ -58,3 +58,18 @@ pub(crate) fn boxes_cloud(boxes: &[([f64; 3], [f64; 3])]) -> PointCloud {
 pub(crate) fn p3(x: f64, y: f64, z: f64) -> Point3<f64> {
     Point3::new(x, y, z)
 }
+
+/// The outcome of a session that ended without a plan and did nothing.
+pub(crate) fn no_plan_outcome() -> inhand::record::SessionOutcome {
+    inhand::record::SessionOutcome {
+        success: false,
+        seed: 0,
+        pushes_executed: 0,
+        replans: 0,
+        position_error_m: 0.0,
+        angle_error_rad: 0.0,
+        estimate_error_m: 0.0,
+        estimate_error_rad: 0.0,
+        verdict: inhand::record::Verdict::NoPlan,
+    }
+}
