@@ -23,6 +23,7 @@ mod rerun_layout;
 mod rerun_recorder;
 mod rerun_scene;
 mod ros2;
+mod rrd_decode;
 mod rrd_info;
 mod rrd_reader;
 mod rrd_replay_fields;

@@ -3,11 +3,9 @@
 //! and `time` timelines. A file cut off mid-way reports what was decoded before the cut.
 
 use crate::{Error, Result};
-use re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
-use std::io::BufReader;
 use std::path::Path;
 
 /// One entity of a recording.
@@ -60,20 +58,11 @@ pub fn rrd_info(path: &Path) -> Result<RrdInfo> {
 }
 
 fn read_info(path: &Path) -> Result<RrdInfo> {
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let mut info = RrdInfo::default();
-    for message in DecoderApp::decode_lazy(BufReader::new(file)) {
-        let message = match message {
-            Ok(message) => message,
-            Err(e) if info.message_count > 0 => {
-                info.truncated = true;
-                info.warning = Some(format!("decoding stopped after {} messages: {e}", info.message_count));
-                break;
-            }
-            Err(e) => return Err(Error::file(path, format!("not a readable Rerun recording: {e}"))),
-        };
+    let decoded = super::rrd_decode::decode_rrd(path)?;
+    let mut info = RrdInfo { truncated: decoded.warning.is_some(), warning: decoded.warning, ..RrdInfo::default() };
+    for message in &decoded.messages {
         info.message_count += 1;
-        match &message {
+        match message {
             LogMsg::SetStoreInfo(store) => {
                 info.application_ids.insert(store.info.application_id().to_string());
             }

@@ -10,11 +10,9 @@ use super::rrd_replay_fields::{fields, DEPTH_ENTITY, OUTCOME_ENTITY, ROBOT_ENTIT
 use crate::geometry::Pose;
 use crate::perception::{CameraIntrinsics, DepthFrame};
 use crate::{Error, Result};
-use re_log_encoding::DecoderApp;
 use rerun::external::arrow::array::{Array, ArrayRef, Float64Array, ListArray, StringArray, UInt64Array, UInt8Array};
 use rerun::log::{Chunk, LogMsg, RowId};
 use rerun::{ComponentIdentifier, StoreKind};
-use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 /// What one row of the file contributes, with its row id (logging order).
@@ -124,21 +122,12 @@ pub fn read_rrd_recording(path: &Path) -> Result<Recording> {
 }
 
 fn read(path: &Path) -> Result<Recording> {
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let decoded = super::rrd_decode::decode_rrd(path)?;
+    let mut warning = decoded.warning.map(|why| format!("the file is cut off or damaged: {why}; replaying what came before"));
     let mut rows: Vec<(RowId, Row)> = Vec::new();
-    let (mut messages, mut warning) = (0usize, None);
-    for message in DecoderApp::decode_lazy(BufReader::new(file)) {
-        let message = match message {
-            Ok(message) => message,
-            Err(e) if messages > 0 => {
-                warning = Some(format!("the file is cut off or damaged after {messages} messages ({e}); replaying what came before"));
-                break;
-            }
-            Err(e) => return Err(Error::file(path, format!("not a readable Rerun recording (rerun 0.36.3): {e}"))),
-        };
-        messages += 1;
+    for message in &decoded.messages {
         // The recording itself, not the blueprint (layout) store beside it.
-        let LogMsg::ArrowMsg(store, arrow) = &message else { continue };
+        let LogMsg::ArrowMsg(store, arrow) = message else { continue };
         if store.kind() != StoreKind::Recording {
             continue;
         }
