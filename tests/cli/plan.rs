@@ -72,3 +72,20 @@ fn plan_exit_codes_say_infeasible_or_invalid() {
     let (code, _, _) = inhand(&["plan", "--scenario", "/nonexistent.toml"]);
     assert_eq!(code, 1);
 }
+
+#[test]
+fn a_corrupt_mesh_is_a_one_line_error_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("broken.stl");
+    std::fs::write(&mesh, b"solid nothing\nfacet normal 0 0 1\nouter loop\nvertex 0 0").unwrap();
+    let scenario = dir.path().join("broken.toml");
+    let text = std::fs::read_to_string(repo_path("scenarios/paper_plug_box.toml")).unwrap();
+    let start = text.find("[object]").unwrap();
+    let end = text[start + 1..].find("\n[").map_or(text.len(), |e| e + start + 1);
+    let text = format!("{}[object]\nmesh = \"broken.stl\"\n{}", &text[..start], &text[end..]);
+    std::fs::write(&scenario, text).unwrap();
+    let (code, _, stderr) = inhand(&["plan", "--scenario", scenario.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("broken.stl"), "{stderr}");
+}

@@ -1,6 +1,7 @@
 //! Fuzz targets on the stable toolchain (proptest-driven mutation of valid seed inputs): every
-//! reader of user files returns `Ok` or a clear error on any mutation of a valid input (byte
-//! flips and overwrites, cut-offs, insertions, duplicated runs), never a panic. The planner gets
+//! reader of user files (scenario, camera JSON, depth PNG, STL/OBJ/PLY, MCAP, RRD) returns `Ok`
+//! or a clear error on any mutation of a valid input (byte flips and overwrites, cut-offs,
+//! insertions, duplicated runs), never a panic. The planner gets
 //! arbitrary clouds and grasps. The suite runs a short smoke pass of each (64 cases, fixed seed);
 //! a long run is `FUZZ_CASES=20000 FUZZ_SEED=7 cargo test --test main fuzz:: -- --test-threads 1`
 //! (see README, "Fuzzing"). The seeds ("corpus") are the shipped scenarios and fixtures, the real

@@ -1,7 +1,7 @@
 //! The fuzz targets: each reader of user input, on mutations of a valid seed.
 
 use super::mutate::{apply, edits};
-use super::seeds::{depth_png, recordings, scenario_texts};
+use super::seeds::{depth_png, geometry, recordings, scenario_texts};
 use crate::support::repo_path;
 use inhand::geometry::ObjectGrasp;
 use inhand::nalgebra::{Point3, Unit, Vector3};
@@ -48,6 +48,20 @@ proptest! {
         if let Ok(image) = result {
             prop_assert_eq!(image.data.len(), image.width as usize * image.height as usize);
         }
+    }
+
+    #[test]
+    fn fuzz_mesh_and_cloud_loaders(which in any::<usize>(), edits in edits()) {
+        let seeds = geometry();
+        let (extension, seed) = &seeds[which % seeds.len()];
+        let bytes = apply(seed, &edits);
+        with_file(&format!("geometry.{extension}"), &bytes, |path| {
+            if *extension == "ply" {
+                let _ = inhand::cloud::read_ply(path);
+            } else {
+                let _ = inhand::cloud::load_mesh(path, 1.0);
+            }
+        });
     }
 
     #[test]

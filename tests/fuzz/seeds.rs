@@ -27,6 +27,24 @@ pub(crate) fn depth_png() -> &'static [u8] {
     BYTES.get_or_init(|| std::fs::read(shared_data("real-depth/openni2_depth_mm_16bit.png")).expect("readable"))
 }
 
+/// Meshes and clouds: a small binary STL (the first 200 triangles of the YCB gelatin box), an
+/// OBJ and a PLY written from a few points.
+pub(crate) fn geometry() -> &'static [(&'static str, Vec<u8>)] {
+    static FILES: OnceLock<Vec<(&'static str, Vec<u8>)>> = OnceLock::new();
+    FILES.get_or_init(|| {
+        let stl = std::fs::read(shared_data("ycb/009_gelatin_box.stl")).expect("readable");
+        let mut small_stl = stl[..80].to_vec();
+        small_stl.extend_from_slice(&200u32.to_le_bytes());
+        small_stl.extend_from_slice(&stl[84..84 + 200 * 50]);
+        let obj = b"v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n".to_vec();
+        let dir = tempfile::tempdir().expect("tempdir");
+        let ply_path = dir.path().join("seed.ply");
+        let points = (0..50).map(|i| Point3::new(i as f64 * 1e-3, (i % 7) as f64 * 1e-3, 0.01)).collect();
+        inhand::cloud::write_ply(&ply_path, &PointCloud::new(points, None).expect("cloud")).expect("ply");
+        vec![("stl", small_stl), ("obj", obj), ("ply", std::fs::read(&ply_path).expect("ply bytes"))]
+    })
+}
+
 /// A small session (two 40×30 frames) as written by the MCAP and the Rerun recorders.
 pub(crate) fn recordings() -> &'static (Vec<u8>, Vec<u8>) {
     static FILES: OnceLock<(Vec<u8>, Vec<u8>)> = OnceLock::new();
