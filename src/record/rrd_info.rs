@@ -54,7 +54,7 @@ fn widen<T: PartialOrd + Copy>(range: &mut Option<[T; 2]>, lo: T, hi: T) {
 
 /// Reads an `.rrd` file. Not an rrd at all (or nothing decodable) is an error.
 pub fn rrd_info(path: &Path) -> Result<RrdInfo> {
-    guard_decoder(path, || read_info(path))
+    super::rrd_decode::guard_decoder(path, || read_info(path))
 }
 
 fn read_info(path: &Path) -> Result<RrdInfo> {
@@ -98,22 +98,4 @@ fn add_chunk(info: &mut RrdInfo, chunk: &Chunk) {
             _ => {}
         }
     }
-}
-
-/// Runs `decode` (which drives Rerun's decoder over a user's file) and turns a panic inside it
-/// into an error: the decoder and arrow assume well-formed input and can panic on a damaged
-/// file. The panic message is kept out of the terminal while it runs.
-pub(super) fn guard_decoder<T>(path: &Path, decode: impl FnOnce() -> Result<T>) -> Result<T> {
-    let previous = std::panic::take_hook();
-    std::panic::set_hook(Box::new(|_| {}));
-    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(decode));
-    std::panic::set_hook(previous);
-    outcome.unwrap_or_else(|panic| {
-        let why = panic
-            .downcast_ref::<String>()
-            .map(String::as_str)
-            .or_else(|| panic.downcast_ref::<&str>().copied())
-            .unwrap_or("unknown failure");
-        Err(Error::file(path, format!("a damaged Rerun recording (its decoder failed: {why})")))
-    })
 }

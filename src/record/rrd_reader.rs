@@ -10,7 +10,8 @@ use super::rrd_replay_fields::{fields, DEPTH_ENTITY, OUTCOME_ENTITY, ROBOT_ENTIT
 use crate::geometry::Pose;
 use crate::perception::{CameraIntrinsics, DepthFrame};
 use crate::{Error, Result};
-use rerun::external::arrow::array::{Array, ArrayRef, Float64Array, ListArray, StringArray, UInt64Array, UInt8Array};
+use rerun::external::arrow::array::{Array, ArrayRef, ListArray, PrimitiveArray, StringArray, UInt8Array};
+use rerun::external::arrow::datatypes::{ArrowPrimitiveType, Float64Type, UInt64Type};
 use rerun::log::{Chunk, LogMsg, RowId};
 use rerun::{ComponentIdentifier, StoreKind};
 use std::path::{Path, PathBuf};
@@ -43,18 +44,10 @@ impl RowReader<'_> {
         Error::file(PathBuf::from(self.path), format!("{} {field}: {what}", self.chunk.entity_path()))
     }
 
-    fn f64s(&self, field: &'static str, len: usize) -> Result<Vec<f64>> {
+    /// A numeric field of exactly `len` values of the arrow type `T`.
+    fn numbers<T: ArrowPrimitiveType>(&self, field: &'static str, len: usize) -> Result<Vec<T::Native>> {
         let array = self.raw(field)?.ok_or_else(|| self.bad(field, "missing"))?;
-        let values = array.as_any().downcast_ref::<Float64Array>().ok_or_else(|| self.bad(field, "not f64"))?;
-        if values.len() != len || values.null_count() > 0 {
-            return Err(self.bad(field, &format!("{} values, {len} expected", values.len())));
-        }
-        Ok(values.values().to_vec())
-    }
-
-    fn u64s(&self, field: &'static str, len: usize) -> Result<Vec<u64>> {
-        let array = self.raw(field)?.ok_or_else(|| self.bad(field, "missing"))?;
-        let values = array.as_any().downcast_ref::<UInt64Array>().ok_or_else(|| self.bad(field, "not u64"))?;
+        let values = array.as_any().downcast_ref::<PrimitiveArray<T>>().ok_or_else(|| self.bad(field, "of the wrong type"))?;
         if values.len() != len || values.null_count() > 0 {
             return Err(self.bad(field, &format!("{} values, {len} expected", values.len())));
         }
@@ -85,11 +78,11 @@ impl RowReader<'_> {
         if self.raw(fields::FRAME_TIME)?.is_none() {
             return Ok(None);
         }
-        let step = self.u64s(fields::FRAME_STEP, 1)?[0] as usize;
-        let timestamp = self.f64s(fields::FRAME_TIME, 1)?[0];
-        let size = self.u64s(fields::FRAME_SIZE, 2)?;
-        let k = self.f64s(fields::FRAME_INTRINSICS, 5)?;
-        let pose = self.f64s(fields::CAMERA_IN_WORLD, 7)?;
+        let step = self.numbers::<UInt64Type>(fields::FRAME_STEP, 1)?[0] as usize;
+        let timestamp = self.numbers::<Float64Type>(fields::FRAME_TIME, 1)?[0];
+        let size = self.numbers::<UInt64Type>(fields::FRAME_SIZE, 2)?;
+        let k = self.numbers::<Float64Type>(fields::FRAME_INTRINSICS, 5)?;
+        let pose = self.numbers::<Float64Type>(fields::CAMERA_IN_WORLD, 7)?;
         let (width, height) = (u32::try_from(size[0]), u32::try_from(size[1]));
         let (Ok(width), Ok(height)) = (width, height) else { return Err(self.bad(fields::FRAME_SIZE, "too large")) };
         let intrinsics = CameraIntrinsics { width, height, fx: k[0], fy: k[1], cx: k[2], cy: k[3], depth_scale: k[4] };
@@ -118,7 +111,7 @@ impl RowReader<'_> {
 
 /// Reads the session of an `.rrd` written by `inhand run --rrd`.
 pub fn read_rrd_recording(path: &Path) -> Result<Recording> {
-    super::rrd_info::guard_decoder(path, || read(path))
+    super::rrd_decode::guard_decoder(path, || read(path))
 }
 
 fn read(path: &Path) -> Result<Recording> {

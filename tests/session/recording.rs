@@ -31,6 +31,18 @@ fn spawn_recorded_run(
         .unwrap()
 }
 
+/// `inhand run --json` of a shipped scenario with `seed`, recording to `rrd` and `mcap`; its
+/// stdout (the session must end with a verdict, exit 0 or 2).
+fn run_to_files(stem: &str, seed: &str, rrd: &std::path::Path, mcap: &std::path::Path) -> String {
+    let scenario = repo_path(&format!("scenarios/{stem}.toml"));
+    let (code, stdout, stderr) = inhand(&[
+        "run", "--scenario", scenario.to_str().unwrap(), "--seed", seed, "--rrd", rrd.to_str().unwrap(), "--mcap",
+        mcap.to_str().unwrap(), "--json",
+    ]);
+    assert!(code == 0 || code == 2, "{stderr}");
+    stdout
+}
+
 fn json(text: &str) -> serde_json::Value {
     serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
 }
@@ -126,12 +138,7 @@ fn a_session_streamed_to_rerun_decodes_with_the_expected_entities_and_steps() {
     let dir = tempfile::tempdir().unwrap();
     let (rrd, mcap) = (dir.path().join("out/session.rrd"), dir.path().join("out/session.mcap"));
     let scenario = repo_path("scenarios/paper_plug_box.toml");
-    let (code, stdout, stderr) = inhand(&[
-        "run", "--scenario", scenario.to_str().unwrap(), "--seed", "5", "--rrd", rrd.to_str().unwrap(), "--mcap",
-        mcap.to_str().unwrap(), "--json",
-    ]);
-    assert!(code == 0 || code == 2, "{stderr}");
-    let run = json(&stdout);
+    let run = json(&run_to_files("paper_plug_box", "5", &rrd, &mcap));
     let info = inhand::record::rrd_info(&rrd).expect("the .rrd decodes");
     assert!(!info.truncated, "{:?}", info.warning);
     assert_eq!(info.application_ids.iter().collect::<Vec<_>>(), vec![inhand::record::RERUN_APPLICATION_ID]);
@@ -223,12 +230,7 @@ fn an_interrupted_session_still_finishes_both_recordings() {
 fn the_rrd_of_a_session_replays_to_the_same_estimates_and_plans_as_its_mcap() {
     let dir = tempfile::tempdir().unwrap();
     let (rrd, mcap) = (dir.path().join("both.rrd"), dir.path().join("both.mcap"));
-    let scenario = repo_path("scenarios/paper_glue_bottle.toml");
-    let (code, _, stderr) = inhand(&[
-        "run", "--scenario", scenario.to_str().unwrap(), "--seed", "2", "--rrd", rrd.to_str().unwrap(), "--mcap",
-        mcap.to_str().unwrap(),
-    ]);
-    assert!(code == 0 || code == 2, "{stderr}");
+    run_to_files("paper_glue_bottle", "2", &rrd, &mcap);
     // The format is told by content: a copy of the .rrd named .mcap still replays as Rerun.
     let disguised = dir.path().join("renamed.mcap");
     std::fs::copy(&rrd, &disguised).unwrap();
