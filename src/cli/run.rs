@@ -2,12 +2,10 @@
 //! --spawn | --connect [URL]] [--mcap OUT.mcap] [--json]`: a closed-loop (or open-loop) session in simulation.
 
 use super::progress::Progress;
-use crate::control::Arm;
-use crate::record::{Recorders, SessionInfo, SessionOutcome};
+use crate::record::{Recorders, SessionOutcome};
 use crate::scenario::Scenario;
-use crate::session::{run_session, simulated_lab, PlanOn, PlanningModel, SessionConfig, SessionParts, Task};
+use crate::session::{run_simulated, SimulatedRun};
 use crate::Result;
-use serde_json::json;
 use std::path::PathBuf;
 
 /// Arguments of `inhand run`.
@@ -38,59 +36,24 @@ pub(super) struct RunArgs {
 pub(super) fn run(args: &RunArgs, interrupted: std::sync::Arc<std::sync::atomic::AtomicBool>) -> Result<i32> {
     let scenario = Scenario::load(&args.scenario)?;
     let scenario_toml = std::fs::read_to_string(&args.scenario).map_err(|e| crate::Error::io(&args.scenario, e))?;
-    let seed = args.seed.unwrap_or(scenario.sim.seed);
-    let task = Task::from_scenario(&scenario)?;
-    let planning_model = match scenario.perception.plan_on {
-        PlanOn::Model => PlanningModel::Known(std::sync::Arc::new(scenario.object.cloud()?)),
-        PlanOn::Perceived => PlanningModel::Perceived,
-    };
-    let config = SessionConfig {
-        planning_model,
-        max_pushes: args.max_pushes,
-        open_loop: args.open_loop,
-        perception: scenario.perception.clone(),
-        interrupted: Some(interrupted),
-        ..SessionConfig::default()
-    };
-    let info = SessionInfo {
-        scenario_name: scenario.name.clone(),
+    let run = SimulatedRun {
         scenario_toml,
-        scenario_path: args.scenario.display().to_string(),
-        seed,
+        seed: args.seed.unwrap_or(scenario.sim.seed),
         open_loop: args.open_loop,
         max_pushes: args.max_pushes,
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        grasping_arm: match scenario.robot.grasping_arm {
-            Arm::Left => "left".into(),
-            Arm::Right => "right".into(),
-        },
-        joint_names: joint_names(),
+        interrupted: Some(interrupted),
     };
-    let (mut arms, mut camera) = simulated_lab(&scenario, &task, seed)?;
     let mut recorders = Recorders::none();
     recorders.push(Box::new(Progress::new(args.json)));
     super::recordings::add(&mut recorders, &args.rerun, args.mcap.as_deref())?;
-    let truth = camera.truth();
-    let parts = SessionParts { robot: &mut arms, source: &mut camera, truth: Some(&truth), recorder: &mut recorders };
-    let outcome = run_session(&task, &scenario.robot, &config, &info, parts)?;
+    let outcome = run_simulated(&scenario, &run, &mut recorders)?;
     report(&scenario.name, &outcome, args.json);
     Ok(if outcome.success { 0 } else { 2 })
 }
 
 fn report(name: &str, outcome: &SessionOutcome, as_json: bool) {
     let text = if as_json {
-        let value = json!({
-            "schema_version": 1,
-            "success": outcome.success,
-            "seed": outcome.seed,
-            "pushes_executed": outcome.pushes_executed,
-            "replans": outcome.replans,
-            "position_error_m": outcome.position_error_m,
-            "angle_error_rad": outcome.angle_error_rad,
-            "estimate_error_m": outcome.estimate_error_m,
-            "estimate_error_rad": outcome.estimate_error_rad,
-            "verdict": outcome.verdict.as_str(),
-        });
+        let value = outcome.to_json();
         format!("{value}\n")
     } else {
         format!(
@@ -105,10 +68,4 @@ fn report(name: &str, outcome: &SessionOutcome, as_json: bool) {
         )
     };
     super::write_stdout(&text);
-}
-
-/// The 14 joint names of the YuMi model, left arm then right, chain order.
-fn joint_names() -> Vec<String> {
-    let model = crate::control::DualArmModel::yumi();
-    [Arm::Left, Arm::Right].iter().flat_map(|&arm| model.arm(arm).joints.iter().map(|j| j.name.to_string()).collect::<Vec<_>>()).collect()
 }

@@ -235,6 +235,24 @@ pub struct SessionOutcome {
     pub verdict: Verdict,
 }
 
+impl SessionOutcome {
+    /// The outcome as `inhand run --json` prints it (and `inhand eval` records every run).
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "schema_version": 1,
+            "success": self.success,
+            "seed": self.seed,
+            "pushes_executed": self.pushes_executed,
+            "replans": self.replans,
+            "position_error_m": self.position_error_m,
+            "angle_error_rad": self.angle_error_rad,
+            "estimate_error_m": self.estimate_error_m,
+            "estimate_error_rad": self.estimate_error_rad,
+            "verdict": self.verdict.as_str(),
+        })
+    }
+}
+
 /// Re-expresses a plane-frame point, direction and angle of one sliding plane in another (a
 /// re-plan's plane sits at the estimated contact; records use the task's plane at p̃0).
 #[derive(Debug, Clone, Copy)]

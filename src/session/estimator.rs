@@ -115,7 +115,7 @@ pub struct RobotView {
 }
 
 /// The fused object model and the grasp estimates made against it.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct GraspEstimator {
     config: PerceptionConfig,
     plane: SlidingPlane,

@@ -33,7 +33,7 @@ pub use estimator::{Estimate, GraspEstimator, Observation, PerceptionConfig, Pla
 pub use replay::{replay, ReplayReport, ReplayedStep};
 pub use robot_bodies::gripper_bodies;
 pub use run::{run_session, SessionParts};
-pub use simulated::{simulated_lab, SimArms, SimCamera, SimTruth};
+pub use simulated::{run_simulated, simulated_lab, SimArms, SimCamera, SimTruth, SimulatedRun};
 pub use source::{DepthFolder, DepthSource, GroundTruth};
 pub use task::{predicted_object_in_fingertip, Task};
 

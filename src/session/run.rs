@@ -167,28 +167,52 @@ impl Session<'_> {
         }
     }
 
+    /// Section V's open loop: the first plan executed without visual feedback. Each push is
+    /// placed where the plan expects the object to be; a push the arm cannot reach is planned
+    /// around from that expectation (the kinematic model is known beforehand, no new
+    /// observation is used), as the closed loop does from its estimates.
     fn run_open_loop(&mut self, initial: &Pose) -> Result<Verdict> {
         let estimate = match self.observe(initial, &[*initial])? {
             Seen::Estimate(estimate) => estimate,
             Seen::Stop(verdict) => return Ok(verdict),
         };
-        let object_in_fingertip = estimate.grasp.object_in_fingertip;
-        let plan = match self.plan(&object_in_fingertip, &[])? {
-            Ok(plan) => plan,
-            Err(verdict) => {
-                self.record(Some(&estimate), None, None, verdict.as_str())?;
-                return Ok(verdict);
-            }
-        };
-        // Without feedback each push is placed where the plan expects the object to be.
-        let mut expected = object_in_fingertip;
+        let mut expected = estimate.grasp.object_in_fingertip;
         let mut estimate = Some(estimate);
-        for (index, push) in plan.pushes.iter().enumerate().take(self.config.max_pushes) {
+        let mut avoid: Vec<Point3<f64>> = Vec::new();
+        let mut plan = None;
+        let mut index = 0;
+        let mut plan_recorded = false;
+        while self.pushes < self.config.max_pushes {
             self.check_interrupted()?;
-            let record = self.execute(&plan, index, push, &expected)?;
-            self.record(estimate.take().as_ref(), (index == 0).then_some(&plan), Some(record), "push (open loop)")?;
-            let (translation, rotation) = decide::motion_of(push);
-            expected = predicted_object_in_fingertip(&expected, &plan.plane, &translation, rotation);
+            let current = match plan.take() {
+                Some(current) => current,
+                None => match self.plan(&expected, &avoid)? {
+                    Ok(new_plan) => new_plan,
+                    Err(verdict) => {
+                        self.record(estimate.take().as_ref(), None, None, verdict.as_str())?;
+                        return Ok(verdict);
+                    }
+                },
+            };
+            let Some(push) = current.pushes.get(index).copied() else { break };
+            let record = self.execute(&current, index, &push, &expected)?;
+            if !record.executed {
+                if avoid.len() >= self.config.max_unreachable {
+                    self.record(estimate.take().as_ref(), (!plan_recorded).then_some(&current), Some(record), "no_plan")?;
+                    return Ok(Verdict::NoPlan);
+                }
+                // Unreachable: plan again from the expectation without that push point.
+                avoid.push(push.point.point_object);
+                (index, plan_recorded) = (0, false);
+                continue;
+            }
+            let shown_plan = (!plan_recorded).then_some(&current);
+            self.record_with_avoided(estimate.take().as_ref(), shown_plan, Some(record), "push (open loop)", &avoid)?;
+            let (translation, rotation) = decide::motion_of(&push);
+            expected = predicted_object_in_fingertip(&expected, &current.plane, &translation, rotation);
+            avoid.clear();
+            (index, plan_recorded) = (index + 1, true);
+            plan = Some(current);
         }
         let guesses = [expected];
         let verdict = match self.observe(&expected, &guesses)? {

@@ -97,3 +97,61 @@ impl GroundTruth for SimTruth {
         self.0.borrow().world().object_in_fingertip()
     }
 }
+
+/// What a simulated session of a scenario is run with (the `run` command's options).
+#[derive(Debug, Clone)]
+pub struct SimulatedRun {
+    /// The scenario file's text, as read (recorded so a replay can rebuild the session).
+    pub scenario_toml: String,
+    /// Seed of the simulator's slip and the camera noise.
+    pub seed: u64,
+    /// Execute the first plan without visual feedback.
+    pub open_loop: bool,
+    /// The bound on pushes.
+    pub max_pushes: usize,
+    /// Set to stop the session cleanly at the next cycle.
+    pub interrupted: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+}
+
+/// Runs one session of `scenario` in its simulated lab, the loop planning on what
+/// `[perception] plan_on` says, every event going to `recorder`.
+pub fn run_simulated(scenario: &Scenario, run: &SimulatedRun, recorder: &mut dyn crate::record::Recorder) -> Result<crate::record::SessionOutcome> {
+    use super::{run_session, PlanOn, PlanningModel, SessionConfig, SessionParts};
+    let task = Task::from_scenario(scenario)?;
+    let planning_model = match scenario.perception.plan_on {
+        PlanOn::Model => PlanningModel::Known(std::sync::Arc::new(scenario.object.cloud()?)),
+        PlanOn::Perceived => PlanningModel::Perceived,
+    };
+    let config = SessionConfig {
+        planning_model,
+        max_pushes: run.max_pushes,
+        open_loop: run.open_loop,
+        perception: scenario.perception.clone(),
+        interrupted: run.interrupted.clone(),
+        ..SessionConfig::default()
+    };
+    let info = crate::record::SessionInfo {
+        scenario_name: scenario.name.clone(),
+        scenario_toml: run.scenario_toml.clone(),
+        scenario_path: scenario.path.display().to_string(),
+        seed: run.seed,
+        open_loop: run.open_loop,
+        max_pushes: run.max_pushes,
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        grasping_arm: match scenario.robot.grasping_arm {
+            Arm::Left => "left".into(),
+            Arm::Right => "right".into(),
+        },
+        joint_names: joint_names(),
+    };
+    let (mut arms, mut camera) = simulated_lab(scenario, &task, run.seed)?;
+    let truth = camera.truth();
+    let parts = SessionParts { robot: &mut arms, source: &mut camera, truth: Some(&truth), recorder };
+    run_session(&task, &scenario.robot, &config, &info, parts)
+}
+
+/// The 14 joint names of the YuMi model, left arm then right, chain order.
+fn joint_names() -> Vec<String> {
+    let model = crate::control::DualArmModel::yumi();
+    [Arm::Left, Arm::Right].iter().flat_map(|&arm| model.arm(arm).joints.iter().map(|j| j.name.to_string()).collect::<Vec<_>>()).collect()
+}
