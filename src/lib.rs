@@ -16,6 +16,7 @@ pub mod cli;
 pub mod cloud;
 pub mod control;
 pub mod error;
+pub mod eval;
 pub mod files;
 pub mod geometry;
 pub mod perception;

@@ -2,6 +2,7 @@
 
 mod cli;
 mod control;
+mod eval;
 mod fuzz;
 mod perception;
 mod planner;

@@ -4,6 +4,7 @@
 //! invalid input or an internal error with a one-line message on stderr. Logs go to stderr
 //! (`-v` for more), data to stdout; every JSON output carries `"schema_version": 1`.
 
+mod eval;
 mod info;
 mod plan;
 mod progress;
@@ -34,6 +35,8 @@ enum Command {
     Replay(replay::ReplayArgs),
     /// Show what a recording holds.
     Info(info::InfoArgs),
+    /// Random reachable tasks on every object, closed loop against open loop.
+    Eval(eval::EvalArgs),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -57,6 +60,7 @@ pub fn main() -> i32 {
         Command::Run(args) => run::run(&args, interrupted),
         Command::Replay(args) => replay::run(&args),
         Command::Info(args) => info::run(&args),
+        Command::Eval(args) => eval::run(&args, interrupted),
     };
     match outcome {
         Ok(code) => code,

@@ -1,0 +1,146 @@
+//! `inhand eval [--scenarios DIR] [--tasks N] [--seeds N] [--slips LIST] [--out DIR] [--jobs N]
+//! [--json]`: random reachable tasks on every object, closed loop against open loop.
+
+use crate::eval::{prepare, run_all, write_reports, EvalConfig, EvalHeader, Mode, RunRecord, Summary, TaskRanges};
+use crate::{Error, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
+
+/// Arguments of `inhand eval`.
+#[derive(Debug, clap::Args)]
+pub(super) struct EvalArgs {
+    /// The folder of scenarios: each `*.toml` with a mesh or shape object is one object.
+    #[arg(long, default_value = "scenarios")]
+    scenarios: PathBuf,
+    /// Random reachable tasks drawn per object.
+    #[arg(long, default_value_t = 10)]
+    tasks: usize,
+    /// Seeds per task (numbered from 0): each seed is one closed-loop and one open-loop run.
+    #[arg(long, default_value_t = 1)]
+    seeds: u64,
+    /// Slip levels: `[sim] slip` and `rotation_slip` of every run.
+    #[arg(long, value_delimiter = ',', default_value = "0,0.1,0.2,0.3")]
+    slips: Vec<f64>,
+    /// The seed the tasks are drawn from.
+    #[arg(long, default_value_t = 0)]
+    task_seed: u64,
+    /// The bound on pushes of every run.
+    #[arg(long, default_value_t = 10)]
+    max_pushes: usize,
+    /// Where `summary.md`, `runs.json`, `success_vs_slip.png` and the task scenarios go.
+    #[arg(long, default_value = "out/eval")]
+    out: PathBuf,
+    /// Runs at a time (default: one per core).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> {
+    if args.tasks == 0 || args.seeds == 0 || args.slips.is_empty() {
+        return Err(Error::InvalidConfig("--tasks, --seeds and --slips must not be zero or empty".into()));
+    }
+    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)).max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| Error::InvalidConfig(format!("cannot start {jobs} worker threads: {e}")))?;
+    let mut slips = args.slips.clone();
+    slips.sort_by(f64::total_cmp);
+    slips.dedup();
+    let config = EvalConfig {
+        scenarios: args.scenarios.clone(),
+        tasks: args.tasks,
+        seeds: args.seeds,
+        slips: slips.clone(),
+        task_seed: args.task_seed,
+        ranges: TaskRanges::default(),
+        out: args.out.clone(),
+    };
+    let spinner = ProgressBar::new_spinner().with_message("drawing reachable tasks");
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let prepared = prepare(&config, &pool)?;
+    spinner.finish_and_clear();
+    for object in prepared.objects.iter().filter(|o| o.drawn.tasks.len() < args.tasks) {
+        tracing::warn!(
+            "{}: {} reachable task(s) of {} found in {} candidates",
+            object.name,
+            object.drawn.tasks.len(),
+            args.tasks,
+            object.drawn.candidates
+        );
+    }
+    let bar = progress_bar(prepared.specs.len());
+    let successes = [AtomicUsize::new(0), AtomicUsize::new(0)];
+    let on_done = |record: &RunRecord| {
+        let mode = Mode::BOTH.iter().position(|&m| m == record.spec.mode).unwrap_or(0);
+        if record.success() {
+            successes[mode].fetch_add(1, Ordering::Relaxed);
+        }
+        if let Err(e) = &record.outcome {
+            bar.suspend(|| tracing::warn!("{}: {e}", record.spec.scenario_file.display()));
+        }
+        bar.set_message(format!(
+            "reached: closed loop {}, open loop {}",
+            successes[0].load(Ordering::Relaxed),
+            successes[1].load(Ordering::Relaxed)
+        ));
+        bar.inc(1);
+    };
+    let runs = run_all(&prepared.specs, args.max_pushes, &pool, &interrupted, &on_done);
+    bar.finish_and_clear();
+    let was_interrupted = runs.len() < prepared.specs.len();
+    let names: Vec<String> = prepared.objects.iter().map(|o| o.name.clone()).collect();
+    let summary = Summary::of(&runs, &names, &slips);
+    let header = EvalHeader {
+        tasks: args.tasks,
+        seeds: args.seeds,
+        slips,
+        task_seed: args.task_seed,
+        max_pushes: args.max_pushes,
+        interrupted: was_interrupted,
+    };
+    if let Some(warning) = write_reports(&args.out, &header, &prepared, &runs, &summary)? {
+        eprintln!("inhand: warning: {warning}");
+    }
+    if args.json {
+        super::print_json(&crate::eval::summary_json(&summary, &header));
+    } else {
+        super::write_stdout(&text_report(&summary, &args.out));
+    }
+    if was_interrupted {
+        return Err(Error::Interrupted);
+    }
+    Ok(0)
+}
+
+fn progress_bar(total: usize) -> ProgressBar {
+    let bar = ProgressBar::new(total as u64);
+    let style = ProgressStyle::with_template("{bar:30} {pos}/{len} runs, {elapsed} (eta {eta}) {msg}")
+        .unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar
+}
+
+fn text_report(summary: &Summary, out: &std::path::Path) -> String {
+    let mut text = String::new();
+    for object in &summary.objects {
+        let [closed, open] = &object.modes;
+        text.push_str(&format!(
+            "{}: closed loop {}/{} reached, open loop {}/{}\n",
+            object.name, closed.successes, closed.runs, open.successes, open.runs
+        ));
+    }
+    let [closed, open] = &summary.overall;
+    text.push_str(&format!(
+        "all: closed loop {:.1} %, open loop {:.1} %; tables in {}\n",
+        100.0 * closed.success_rate,
+        100.0 * open.success_rate,
+        out.join("summary.md").display()
+    ));
+    text
+}

@@ -1,0 +1,137 @@
+//! What the runs add up to: per object and mode, the success rate, the median and 95th
+//! percentile of the final position and angle errors, and the mean pushes and re-plans; and the
+//! success rate at each slip level.
+
+use super::runs::{Mode, RunRecord};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The figures of a set of runs of one mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModeStats {
+    /// Runs made.
+    pub runs: usize,
+    /// Runs whose true grasp reached the goal.
+    pub successes: usize,
+    /// `successes / runs` (0 when there are no runs).
+    pub success_rate: f64,
+    /// Runs that could not be made (an error, not a verdict); they count as failures.
+    pub errors: usize,
+    /// Median final in-plane distance of the true contact to p_d, metres (`None` without runs).
+    pub median_position_error_m: Option<f64>,
+    /// Its 95th percentile (nearest rank), metres.
+    pub p95_position_error_m: Option<f64>,
+    /// Median final |α − α_d| of the true grasp, radians.
+    pub median_angle_error_rad: Option<f64>,
+    /// Its 95th percentile, radians.
+    pub p95_angle_error_rad: Option<f64>,
+    /// Mean pushes executed.
+    pub mean_pushes: Option<f64>,
+    /// Mean re-plans.
+    pub mean_replans: Option<f64>,
+    /// How the runs ended: each verdict (and `error`) with its count.
+    pub verdicts: BTreeMap<String, usize>,
+}
+
+impl ModeStats {
+    /// The figures of `runs` (all of one mode).
+    pub fn of<'a>(runs: impl IntoIterator<Item = &'a RunRecord>) -> Self {
+        let runs: Vec<&RunRecord> = runs.into_iter().collect();
+        let outcomes: Vec<_> = runs.iter().filter_map(|r| r.outcome.as_ref().ok()).collect();
+        let successes = runs.iter().filter(|r| r.success()).count();
+        let finite = |values: Vec<f64>| -> Vec<f64> { values.into_iter().filter(|v| v.is_finite()).collect() };
+        let position = finite(outcomes.iter().map(|o| o.position_error_m).collect());
+        let angle = finite(outcomes.iter().map(|o| o.angle_error_rad).collect());
+        let mut verdicts = BTreeMap::new();
+        for run in &runs {
+            let verdict = run.outcome.as_ref().map_or("error", |o| o.verdict.as_str());
+            *verdicts.entry(verdict.to_string()).or_insert(0) += 1;
+        }
+        let mean = |values: Vec<f64>| (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64);
+        Self {
+            runs: runs.len(),
+            successes,
+            success_rate: if runs.is_empty() { 0.0 } else { successes as f64 / runs.len() as f64 },
+            errors: runs.len() - outcomes.len(),
+            median_position_error_m: percentile(&position, 0.5),
+            p95_position_error_m: percentile(&position, 0.95),
+            median_angle_error_rad: percentile(&angle, 0.5),
+            p95_angle_error_rad: percentile(&angle, 0.95),
+            mean_pushes: mean(outcomes.iter().map(|o| o.pushes_executed as f64).collect()),
+            mean_replans: mean(outcomes.iter().map(|o| o.replans as f64).collect()),
+            verdicts,
+        }
+    }
+}
+
+/// The nearest-rank percentile: the smallest value with at least `q` of the values at or below
+/// it (`None` for no values).
+pub fn percentile(values: &[f64], q: f64) -> Option<f64> {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let rank = (q * sorted.len() as f64).ceil() as usize;
+    sorted.get(rank.clamp(1, sorted.len().max(1)) - 1).copied()
+}
+
+/// One object's figures in both modes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectSummary {
+    /// The object's scenario name.
+    pub name: String,
+    /// Closed loop, then open loop.
+    pub modes: [ModeStats; 2],
+}
+
+/// The success rates at one slip level, over every object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlipSummary {
+    /// The slip level.
+    pub slip: f64,
+    /// Closed loop, then open loop.
+    pub modes: [ModeStats; 2],
+}
+
+/// The whole evaluation's figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Every run, closed loop then open loop.
+    pub overall: [ModeStats; 2],
+    /// Per object, in the evaluation's order.
+    pub objects: Vec<ObjectSummary>,
+    /// Per slip level, ascending.
+    pub slips: Vec<SlipSummary>,
+}
+
+impl Summary {
+    /// The figures of `runs` over objects `names` (indexed by [`super::RunSpec::object`]) and
+    /// slip levels `slips`.
+    pub fn of(runs: &[RunRecord], names: &[String], slips: &[f64]) -> Self {
+        let of_mode = |keep: &dyn Fn(&RunRecord) -> bool| {
+            Mode::BOTH.map(|mode| ModeStats::of(runs.iter().filter(|r| r.spec.mode == mode && keep(r))))
+        };
+        Self {
+            overall: of_mode(&|_| true),
+            objects: names
+                .iter()
+                .enumerate()
+                .map(|(i, name)| ObjectSummary { name: name.clone(), modes: of_mode(&|r| r.spec.object == i) })
+                .collect(),
+            slips: slips.iter().map(|&slip| SlipSummary { slip, modes: of_mode(&|r| r.spec.slip == slip) }).collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_rank_percentiles() {
+        let values = [5.0, 1.0, 4.0, 2.0, 3.0];
+        assert_eq!(percentile(&values, 0.5), Some(3.0));
+        assert_eq!(percentile(&values, 0.95), Some(5.0));
+        assert_eq!(percentile(&values, 0.2), Some(1.0));
+        assert_eq!(percentile(&[7.0], 0.95), Some(7.0));
+        assert_eq!(percentile(&[], 0.5), None);
+    }
+}

@@ -1,0 +1,104 @@
+//! `inhand eval` on a tiny configuration: the table, the JSON and the plot agree with the runs,
+//! and every run can be repeated from its task file.
+
+use crate::support::repo_path;
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+fn inhand(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_inhand")).args(args).output().expect("the binary runs");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+/// A folder with the paper's plug box and the YCB gelatin box (by an absolute mesh path).
+fn two_objects(dir: &Path) -> std::path::PathBuf {
+    let scenarios = dir.join("scenarios");
+    std::fs::create_dir_all(&scenarios).unwrap();
+    std::fs::copy(repo_path("scenarios/paper_plug_box.toml"), scenarios.join("paper_plug_box.toml")).unwrap();
+    let gelatin = std::fs::read_to_string(repo_path("scenarios/ycb_gelatin_box.toml")).unwrap();
+    let mesh = repo_path("data/ycb/009_gelatin_box.stl");
+    let gelatin = gelatin.replace("../data/ycb/009_gelatin_box.stl", mesh.to_str().unwrap());
+    std::fs::write(scenarios.join("ycb_gelatin_box.toml"), gelatin).unwrap();
+    std::fs::write(scenarios.join("notes.txt"), "not a scenario").unwrap();
+    scenarios
+}
+
+/// `successes/runs` of each row of the per-object table: (object, mode) → (successes, runs).
+fn table_counts(summary: &str) -> Vec<(String, String, usize, usize)> {
+    let table = summary.split("## Per object").nth(1).expect("a per-object table");
+    let table = table.split("\n## ").next().unwrap_or(table);
+    table
+        .lines()
+        .filter(|line| line.starts_with("| ") && !line.starts_with("| object") && !line.starts_with("| **all**"))
+        .map(|line| {
+            let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+            let (successes, runs) = cells[3].split(' ').next().unwrap().split_once('/').unwrap();
+            (cells[1].to_string(), cells[2].replace(' ', "_"), successes.parse().unwrap(), runs.parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn tiny_eval_writes_a_table_json_and_plot_that_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenarios = two_objects(dir.path());
+    let out = dir.path().join("out");
+    let args = ["eval", "--scenarios", scenarios.to_str().unwrap(), "--tasks", "2", "--seeds", "1", "--slips", "0,0.3"];
+    let (code, stdout, stderr) = inhand(&[&args[..], &["--out", out.to_str().unwrap(), "--json"]].concat());
+    assert_eq!(code, 0, "{stderr}");
+    let summary: Value = serde_json::from_str(&stdout).expect("one JSON object on stdout");
+    assert_eq!(summary["schema_version"], 1);
+    let runs: Value = serde_json::from_str(&std::fs::read_to_string(out.join("runs.json")).unwrap()).unwrap();
+    let runs = runs["runs"].as_array().unwrap();
+    // 2 objects × 2 tasks × 2 slip levels × 1 seed × 2 modes.
+    assert_eq!(runs.len(), 16);
+    assert_eq!(summary["runs"], 16);
+
+    let table = table_counts(&std::fs::read_to_string(out.join("summary.md")).unwrap());
+    assert_eq!(table.len(), 4, "two objects, two modes: {table:?}");
+    for (object, mode, successes, count) in &table {
+        let of_row: Vec<&Value> = runs.iter().filter(|r| r["object"] == object.as_str() && r["mode"] == mode.as_str()).collect();
+        let reached = of_row.iter().filter(|r| r["success"] == true).count();
+        assert_eq!((*successes, *count), (reached, of_row.len()), "{object} {mode}: the table counts the runs");
+        let stats = &summary["per_object"][object][mode];
+        assert_eq!((stats["successes"].as_u64(), stats["runs"].as_u64()), (Some(reached as u64), Some(of_row.len() as u64)));
+    }
+    for mode in ["closed_loop", "open_loop"] {
+        let of_mode: Vec<&Value> = runs.iter().filter(|r| r["mode"] == mode).collect();
+        let rate = of_mode.iter().filter(|r| r["success"] == true).count() as f64 / of_mode.len() as f64;
+        assert_eq!(summary[format!("{mode}_success_rate")].as_f64(), Some(rate));
+    }
+    // Every run has the fields of `run --json`.
+    for run in runs {
+        for field in ["success", "seed", "pushes_executed", "replans", "position_error_m", "angle_error_rad", "verdict"] {
+            assert!(!run[field].is_null(), "{field} in {run}");
+        }
+    }
+
+    let png = std::fs::read(out.join("success_vs_slip.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let width = u32::from_be_bytes(png[16..20].try_into().unwrap());
+    let height = u32::from_be_bytes(png[20..24].try_into().unwrap());
+    assert_eq!((width, height), (800, 500));
+
+    // A run repeated from its task file ends the same way.
+    let run = runs.iter().find(|r| r["mode"] == "open_loop").unwrap();
+    let seed = run["seed"].to_string();
+    let file = run["scenario_file"].as_str().unwrap();
+    let (_, again, stderr) = inhand(&["run", "--scenario", file, "--seed", &seed, "--open-loop", "--json"]);
+    let again: Value = serde_json::from_str(&again).unwrap_or_else(|_| panic!("{stderr}"));
+    assert_eq!(again["verdict"], run["verdict"]);
+    assert_eq!(again["position_error_m"], run["position_error_m"]);
+}
+
+#[test]
+fn eval_of_a_folder_without_scenarios_is_a_one_line_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, stdout, stderr) = inhand(&["eval", "--scenarios", dir.path().to_str().unwrap(), "--out", dir.path().join("out").to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(stdout.is_empty());
+    assert!(stderr.contains("no scenario files") && stderr.trim().lines().count() == 1, "{stderr}");
+    let (code, _, stderr) = inhand(&["eval", "--scenarios", "scenarios", "--slips", "0,nan"]);
+    assert_eq!(code, 1, "{stderr}");
+}

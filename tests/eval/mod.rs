@@ -1,0 +1,4 @@
+//! The evaluation suite: the tasks it draws and `inhand eval` end to end.
+
+mod command;
+mod tasks;
