@@ -1,4 +1,4 @@
-//! Algorithm 3 on the YCB hammer (`shared/data/ycb/048_hammer.stl`): a full plan on the whole
+//! Algorithm 3 on the YCB hammer (`data/ycb/048_hammer.stl`): a full plan on the whole
 //! mesh cloud and on the partial view a camera above sees, and a re-plan from a contact half-way,
 //! as the closed loop does after each push. `cargo bench --bench planner`.
 
@@ -12,7 +12,7 @@ use std::hint::black_box;
 use std::path::PathBuf;
 
 fn hammer() -> Option<(parry3d_f64::shape::TriMesh, PointCloud)> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ycb/048_hammer.stl");
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/ycb/048_hammer.stl");
     let mesh = load_mesh(&path, 1.0).ok()?;
     let cloud = sample_surface(&mesh, &MeshSampling::default()).ok()?;
     Some((mesh, cloud))
@@ -31,7 +31,7 @@ fn seen_from_above(mesh: &parry3d_f64::shape::TriMesh, cloud: &PointCloud) -> Po
 
 fn bench_planner(c: &mut Criterion) {
     let Some((mesh, full)) = hammer() else {
-        eprintln!("planner bench skipped: ../shared/data/ycb/048_hammer.stl not found");
+        eprintln!("planner bench skipped: data/ycb/048_hammer.stl not found");
         return;
     };
     let partial = seen_from_above(&mesh, &full);

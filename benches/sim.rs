@@ -24,7 +24,7 @@ fn held_from_above(object: ObjectModel, along_x: f64) -> World {
 }
 
 fn render_frame(c: &mut Criterion) {
-    let ycb_path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/ycb/048_hammer.stl"));
+    let ycb_path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/ycb/048_hammer.stl"));
     let mut worlds = vec![("procedural_hammer", held_from_above(ObjectModel::procedural(ProceduralShape::Hammer), -0.08))];
     if let Ok(mesh) = load_mesh(ycb_path, 1.0) {
         worlds.push(("ycb_hammer", held_from_above(ObjectModel::from_mesh(mesh), 0.0)));
@@ -43,7 +43,7 @@ fn render_frame(c: &mut Criterion) {
 
 /// One 1 mm pusher step pressing on the YCB hammer (contact query, push model, surface rays).
 fn push_step(c: &mut Criterion) {
-    let ycb_path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/ycb/048_hammer.stl"));
+    let ycb_path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/ycb/048_hammer.stl"));
     let Ok(mesh) = load_mesh(ycb_path, 1.0) else { return };
     let mut world = held_from_above(ObjectModel::from_mesh(mesh), 0.0);
     // Put the pusher's tip against the object's −y side, 1 cm under the grasp, fingers along +y.
