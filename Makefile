@@ -4,12 +4,12 @@
 # Both install what they need first (Debian packages when run as root; otherwise they print the
 # exact command to run).
 
-DEBIAN_PACKAGES := libopencv-dev clang libclang-dev
+DEBIAN_PACKAGES := libopencv-dev clang libclang-dev fonts-dejavu-core
 CARGO ?= cargo
 SCENARIO ?= scenarios/paper_hammer.toml
 NAME = $(basename $(notdir $(SCENARIO)))
 
-.PHONY: demo test deps bench
+.PHONY: demo test deps bench eval
 
 deps:
 	@missing=""; for p in $(DEBIAN_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -33,3 +33,6 @@ test: deps
 
 bench: deps
 	$(CARGO) bench
+
+eval: deps
+	$(CARGO) run --release --quiet -- eval --out out/eval

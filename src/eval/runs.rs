@@ -75,8 +75,8 @@ impl RunRecord {
 }
 
 /// Runs every spec on `pool`, telling `on_done` about each run as it ends. Once
-/// `interrupted` is set, runs not yet started are skipped (and missing from the result); the
-/// result keeps the specs' order.
+/// `interrupted` is set, runs not yet started and runs it stopped are left out of the result;
+/// the result keeps the specs' order.
 pub fn run_all(
     specs: &[RunSpec],
     max_pushes: usize,
@@ -92,7 +92,11 @@ pub fn run_all(
                 if interrupted.load(Ordering::SeqCst) {
                     return None;
                 }
-                let record = RunRecord { spec: spec.clone(), outcome: run_one(spec, max_pushes, interrupted) };
+                let outcome = run_one(spec, max_pushes, interrupted);
+                if outcome.is_err() && interrupted.load(Ordering::SeqCst) {
+                    return None; // stopped part-way: not a run
+                }
+                let record = RunRecord { spec: spec.clone(), outcome };
                 on_done(&record);
                 Some(record)
             })

@@ -124,6 +124,50 @@ impl Summary {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::eval::RunSpec;
+    use crate::record::{SessionOutcome, Verdict};
+
+    fn run(object: usize, slip: f64, mode: Mode, outcome: Result<(bool, f64), &str>) -> RunRecord {
+        let spec = RunSpec { object, task: 0, slip, seed: 0, mode, scenario_file: "t.toml".into(), scenario_toml: String::new() };
+        let outcome = outcome.map_err(str::to_string).map(|(success, error)| SessionOutcome {
+            success,
+            seed: 0,
+            pushes_executed: 2,
+            replans: if mode == Mode::ClosedLoop { 3 } else { 0 },
+            position_error_m: error,
+            angle_error_rad: error * 10.0,
+            estimate_error_m: 0.0,
+            estimate_error_rad: 0.0,
+            verdict: if success { Verdict::Reached } else { Verdict::MaxPushes },
+        });
+        RunRecord { spec, outcome }
+    }
+
+    #[test]
+    fn counts_rates_and_errors_per_object_mode_and_slip() {
+        let runs = [
+            run(0, 0.0, Mode::ClosedLoop, Ok((true, 0.004))),
+            run(0, 0.3, Mode::ClosedLoop, Ok((true, 0.010))),
+            run(0, 0.3, Mode::OpenLoop, Ok((false, 0.050))),
+            run(1, 0.0, Mode::ClosedLoop, Err("the lab could not be built")),
+            run(1, 0.0, Mode::OpenLoop, Ok((true, 0.002))),
+        ];
+        let summary = Summary::of(&runs, &["a".into(), "b".into()], &[0.0, 0.3]);
+        let [closed, open] = &summary.overall;
+        assert_eq!((closed.runs, closed.successes, closed.errors), (3, 2, 1));
+        assert_eq!((open.runs, open.successes, open.errors), (2, 1, 0));
+        assert!((closed.success_rate - 2.0 / 3.0).abs() < 1e-12);
+        assert_eq!(closed.median_position_error_m, Some(0.004));
+        assert_eq!(closed.p95_position_error_m, Some(0.010));
+        assert_eq!(closed.mean_replans, Some(3.0));
+        assert_eq!(closed.verdicts.get("error"), Some(&1));
+        assert_eq!(closed.verdicts.get("reached"), Some(&2));
+        let a = &summary.objects[0].modes;
+        assert_eq!((a[0].successes, a[0].runs, a[1].successes, a[1].runs), (2, 2, 0, 1));
+        let slip_03 = &summary.slips[1];
+        assert_eq!((slip_03.slip, slip_03.modes[0].runs, slip_03.modes[1].runs), (0.3, 1, 1));
+        assert_eq!(summary.slips[0].modes[1].successes, 1);
+    }
 
     #[test]
     fn nearest_rank_percentiles() {
