@@ -30,6 +30,7 @@ demo: deps
 
 test: deps
 	$(CARGO) test --no-fail-fast
+	$(CARGO) test --benches --no-fail-fast   # each benchmark once, so none rots
 
 bench: deps
 	$(CARGO) bench

@@ -10,6 +10,7 @@ fn session() -> SessionInfo {
     SessionInfo {
         scenario_name: "bench".into(),
         scenario_toml: String::new(),
+        scenario_path: String::new(),
         seed: 1,
         open_loop: false,
         max_pushes: 10,

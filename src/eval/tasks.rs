@@ -1,7 +1,7 @@
 //! Random reachable tasks on an object: an initial grasp c0 = <p0, α0> and a desired grasp cd on
 //! its surface, drawn around the scenario's own grasp (the closing axis z̃ it states is how the
-//! object is held), kept only when Algorithm 3 finds a plan for them on the object's model and the
-//! simulated gripper can hold the object there.
+//! object is held), kept only when Algorithm 3, with the settings the loop plans with, finds a
+//! plan for them on the object's full model and the simulated gripper can hold the object there.
 
 use crate::geometry::{unit_at, wrap_angle, ObjectGrasp, SlidingPlane};
 use crate::planner::{in_hand_path, GoalContact, PlanRequest};
@@ -113,6 +113,8 @@ pub fn draw_tasks(
         Error::file(&scenario.path, "eval needs an object with a surface ([object] mesh or shape)")
     })?;
     let cloud = scenario.object.cloud()?;
+    // Planned as the loop plans, so that a task kept is one the loop's planner can solve.
+    let planner = crate::session::loop_planner(&crate::session::SessionConfig::default(), &scenario.planner);
     let surface = Surface::new(&model, *scenario.grasp.closing_axis, ranges.max_contact_tilt_rad);
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ stable_hash(&scenario.name));
     let mut tasks = Vec::with_capacity(count);
@@ -127,7 +129,7 @@ pub fn draw_tasks(
             goal: crate::planner::Goal { contact: GoalContact::Offset(task.goal_offset), angle: task.goal_angle },
             avoid: &[],
         };
-        if in_hand_path(&request, &scenario.planner).is_ok() && check_lab(&task) {
+        if in_hand_path(&request, &planner).is_ok() && check_lab(&task) {
             tasks.push(task);
         }
     }

@@ -13,8 +13,7 @@ use crate::{Error, Infeasible, Result};
 use nalgebra::{Point3, Vector2};
 
 /// Algorithm 3 from the grasp `object_in_fingertip` to the task's goal on `cloud`, with the
-/// loop's planner settings: δ reduced to the tolerance the loop stops at (a plan that stops at δ
-/// could never make the uncertainty-reduced test pass) and the pushing arm's side.
+/// loop's planner settings ([`loop_planner`]) and the pushing arm's side.
 pub(super) fn replan(
     task: &Task,
     config: &SessionConfig,
@@ -31,9 +30,7 @@ pub(super) fn replan(
         goal: Goal { contact: GoalContact::Contact(task.goal_contact_object), angle: goal_angle },
         avoid,
     };
-    let mut planner = task.planner.clone();
-    let margin = config.stop_margin_sigmas * config.min_position_uncertainty_m;
-    planner.delta = (planner.delta - margin).max(planner.delta / 4.0);
+    let mut planner = loop_planner(config, &task.planner);
     if planner.pusher_side.is_none() {
         planner.pusher_side = pusher_side;
     }
@@ -50,6 +47,13 @@ pub(super) fn replan(
         Err(Error::InvalidGrasp(_)) => Ok(Err(Verdict::ObjectLost)),
         Err(e) => Err(e),
     }
+}
+
+/// The planner settings the loop plans with: δ reduced to the tolerance the loop stops at (a
+/// plan that stops at δ could never make the uncertainty-reduced test pass).
+pub fn loop_planner(config: &SessionConfig, planner: &crate::planner::PlannerConfig) -> crate::planner::PlannerConfig {
+    let margin = config.stop_margin_sigmas * config.min_position_uncertainty_m;
+    crate::planner::PlannerConfig { delta: (planner.delta - margin).max(planner.delta / 4.0), ..planner.clone() }
 }
 
 /// The grasping fingertip frame F in the world by forward kinematics.

@@ -29,6 +29,7 @@ mod simulated;
 mod source;
 mod task;
 
+pub use decide::loop_planner;
 pub use estimator::{Estimate, GraspEstimator, Observation, PerceptionConfig, PlanOn, RobotView};
 pub use replay::{replay, ReplayReport, ReplayedStep};
 pub use robot_bodies::gripper_bodies;
