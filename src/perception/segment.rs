@@ -52,6 +52,9 @@ impl Default for PlaneFit {
     }
 }
 
+/// Points a RANSAC hypothesis is scored on, at most.
+const SCORING_SAMPLE: usize = 4096;
+
 /// The dominant plane of the cloud (RANSAC on three-point hypotheses, then a least-squares refit
 /// on the inliers) and the number of its inliers; `None` when no plane has three inliers.
 pub fn fit_plane(cloud: &PointCloud, fit: &PlaneFit) -> Option<(Plane, usize)> {
@@ -60,8 +63,12 @@ pub fn fit_plane(cloud: &PointCloud, fit: &PlaneFit) -> Option<(Plane, usize)> {
         return None;
     }
     let mut rng = ChaCha8Rng::seed_from_u64(fit.seed);
-    let count_inliers =
-        |plane: &Plane| points.iter().filter(|p| plane.signed_distance(p).abs() <= fit.threshold_m).count();
+    // Hypotheses are scored on an evenly strided sample (a whole frame is 100k+ points; a few
+    // thousand rank planes the same), the winner is refitted and counted on every point.
+    let stride = points.len().div_ceil(SCORING_SAMPLE).max(1);
+    let within = |plane: &Plane, p: &&Point3<f64>| plane.signed_distance(p).abs() <= fit.threshold_m;
+    let count_sampled = |plane: &Plane| points.iter().step_by(stride).filter(|p| within(plane, p)).count();
+    let count_inliers = |plane: &Plane| points.iter().filter(|p| within(plane, p)).count();
     let mut best: Option<(Plane, usize)> = None;
     for _ in 0..fit.iterations {
         let pick = |rng: &mut ChaCha8Rng| points[rng.random_range(0..points.len())];
@@ -76,7 +83,7 @@ pub fn fit_plane(cloud: &PointCloud, fit: &PlaneFit) -> Option<(Plane, usize)> {
             }
         }
         let plane = Plane { normal, offset: normal.dot(&a.coords) };
-        let inliers = count_inliers(&plane);
+        let inliers = count_sampled(&plane);
         if best.is_none_or(|(_, n)| inliers > n) {
             best = Some((plane, inliers));
         }

@@ -282,7 +282,12 @@ impl Recorder for RerunRecorder {
             format!("; push {} ({}){}", p.plan_index + 1, p.push.kind, if p.executed { "" } else { " not reachable" })
         });
         let planned = record.plan.as_ref().map_or(String::new(), |p| format!("; {} push(es) planned", p.pushes.len()));
-        self.log("log/decisions", &TextLog::new(format!("step {}: {}{planned}{pushed}", record.step, record.decision)))
+        self.log("log/decisions", &TextLog::new(format!("step {}: {}{planned}{pushed}", record.step, record.decision)))?;
+        // Each completed cycle goes to the file before the next starts: the file stays in step
+        // order (the batcher would otherwise group a fast session by entity), and a killed
+        // session keeps every cycle it completed.
+        let flushed = self.stream()?.flush_blocking();
+        flushed.map_err(|e| Error::file(&self.sink, format!("cannot write the Rerun recording: {e}")))
     }
 
     fn finish(&mut self, outcome: &SessionOutcome) -> Result<()> {

@@ -5,7 +5,7 @@
 use crate::cloud::PointCloud;
 use crate::geometry::{Pose, SlidingPlane};
 use crate::perception::{
-    depth_view_cloud, estimate_grasp, register, segment_object, CropRegion, DepthFilter, DepthFrame, FusedModel,
+    back_project, estimate_grasp, estimate_view_normals, filter_depth, register, segment_object, CropRegion, DepthFilter, DepthFrame, FusedModel,
     FusionConfig, GraspEstimate, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, PlaneFit, RobotBody,
     Segmentation,
 };
@@ -71,7 +71,10 @@ impl Default for PerceptionConfig {
             // Elongated round objects (a bottle's body) are weakly conditioned along their axis,
             // their ends still fix it: accept a lower conditioning than the library's default,
             // which still refuses a plane (≈ 2e-4).
-            icp: IcpConfig { min_conditioning: 6e-4, ..IcpConfig::default() },
+            // A view of the object after a push overlaps the fused model by more than half: in
+            // the default evaluation's 778 registrations every one that matched under half of
+            // the view (3) was over 10 mm or 0.1 rad wrong, and no right one did.
+            icp: IcpConfig { min_conditioning: 6e-4, min_inlier_ratio: 0.5, ..IcpConfig::default() },
             icp_target: IcpTargetConfig::default(),
             fusion: FusionConfig::default(),
             motion_hypotheses: vec![1.0, 0.6, 1.4, 0.25, 1.8, 0.0],
@@ -136,9 +139,13 @@ impl GraspEstimator {
         self.model.to_cloud()
     }
 
-    /// The object points of one frame, in the world frame (filtered, back-projected, segmented).
+    /// The object points of one frame, in the world frame (filtered, back-projected, segmented),
+    /// with normals estimated on the object's points only (after segmentation: the table and
+    /// the wall are most of a frame, and their normals are never used).
     pub fn object_view(&self, frame: &DepthFrame, robot: &RobotView) -> Result<PointCloud> {
-        let view_camera = depth_view_cloud(frame, None, &self.config.depth_filter, self.config.normal_radius_m)?;
+        let depth = filter_depth(frame, &self.config.depth_filter)?;
+        let view_camera = back_project(frame, &depth, None)?
+            .ok_or_else(|| Error::InvalidCloud("no valid depth reading in the frame".into()))?;
         let view_world = view_camera.transformed(&frame.camera_in_world);
         let segmentation = Segmentation {
             table: Some(PlaneFit {
@@ -155,7 +162,10 @@ impl GraspEstimator {
                 radius_m: self.config.crop_radius_m,
             }),
         };
-        segment_object(&view_world, &segmentation)
+        let object = segment_object(&view_world, &segmentation)?;
+        let camera_position = frame.camera_in_world * nalgebra::Point3::origin();
+        let normals = estimate_view_normals(&object, self.config.normal_radius_m, camera_position);
+        object.with_normals(normals)
     }
 
     /// Observes `frame`. The first observation defines the model with the known initial grasp
