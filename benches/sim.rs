@@ -46,13 +46,20 @@ fn push_step(c: &mut Criterion) {
     let ycb_path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/ycb/048_hammer.stl"));
     let Ok(mesh) = load_mesh(ycb_path, 1.0) else { return };
     let mut world = held_from_above(ObjectModel::from_mesh(mesh), 0.0);
-    // Put the pusher's tip against the object's −y side, 1 cm under the grasp, fingers along +y.
+    // Bring the pusher's tip towards the object's −y side, 1 cm under the grasp, in 0.5 mm
+    // steps until the next step would press.
     let below_grasp = world.fingertip_in_world() * Point3::origin() - Vector3::z() * 0.01;
     let ray = Ray::new(below_grasp - Vector3::y() * 0.2, Vector3::y());
     let toi = world.object().mesh().cast_ray(&world.object_in_world(), &ray, 0.4, false).expect("side");
     let side = ray.point_at(toi);
-    let start = Pose::translation(side.x, side.y, side.z) * Pose::rotation(-Vector3::z() * std::f64::consts::FRAC_PI_2);
+    let facing_y = Pose::rotation(-Vector3::z() * std::f64::consts::FRAC_PI_2);
+    let mut start = Pose::translation(side.x, side.y - 0.05, side.z) * facing_y;
     world.move_pusher(start);
+    let closer = Translation3::new(0.0, 0.0005, 0.0);
+    while !world.clone().move_pusher(closer * start).pressing && start.translation.y < side.y + 0.01 {
+        start = closer * start;
+        world.move_pusher(start);
+    }
     let into_object = Translation3::new(0.0, 0.001, 0.0);
     assert!(world.clone().move_pusher(into_object * start).pressing, "the benchmark step presses");
     c.bench_function("push_step_1mm_ycb_hammer", |b| {
