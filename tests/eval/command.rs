@@ -102,3 +102,38 @@ fn eval_of_a_folder_without_scenarios_is_a_one_line_error() {
     let (code, _, stderr) = inhand(&["eval", "--scenarios", "scenarios", "--slips", "0,nan"]);
     assert_eq!(code, 1, "{stderr}");
 }
+
+#[test]
+fn ctrl_c_writes_the_reports_of_the_runs_made_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenarios = dir.path().join("scenarios");
+    std::fs::create_dir_all(&scenarios).unwrap();
+    std::fs::copy(repo_path("scenarios/paper_plug_box.toml"), scenarios.join("paper_plug_box.toml")).unwrap();
+    let out = dir.path().join("out");
+    // 4 tasks x 4 slip levels x 3 seeds x 2 modes = 96 runs, one at a time: far longer than the wait.
+    let args = ["eval", "--scenarios", scenarios.to_str().unwrap(), "--tasks", "4", "--seeds", "3", "--jobs", "1"];
+    let child = Command::new(env!("CARGO_BIN_EXE_inhand"))
+        .args(args)
+        .args(["--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !out.join("tasks").exists() && started.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(summary.contains("Interrupted"), "{summary}");
+    let runs: Value = serde_json::from_str(&std::fs::read_to_string(out.join("runs.json")).unwrap()).unwrap();
+    let made = runs["runs"].as_array().unwrap().len();
+    assert!(made < 96, "{made} runs");
+    let counted: usize = table_counts(&summary).iter().map(|row| row.3).sum();
+    assert_eq!(counted, made, "the table counts exactly the runs made");
+}
