@@ -2,5 +2,6 @@
 
 mod closed_loop;
 mod faults;
+mod open_loop;
 mod recording;
 mod support;
