@@ -24,7 +24,8 @@ pub use tasks::{draw_tasks, DrawnTasks, EvalTask, TaskKind, TaskRanges};
 
 use crate::planner::{Goal, GoalContact};
 use crate::scenario::{ObjectSource, Scenario};
-use crate::session::{simulated_lab, Task};
+use crate::session::Task;
+use crate::sim::{ObjectModel, SimRobot};
 use crate::{Error, Result};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -92,7 +93,10 @@ pub fn prepare(config: &EvalConfig, pool: &rayon::ThreadPool) -> Result<Prepared
     let drawn: Vec<Result<DrawnTasks>> = pool.install(|| {
         loaded
             .par_iter()
-            .map(|(scenario, _)| draw_tasks(scenario, config.tasks, config.task_seed, &config.ranges, &|t| lab_holds(scenario, t)))
+            .map(|(scenario, _)| {
+                let model = scenario.object.model()?.ok_or_else(|| Error::file(&scenario.path, "no surface to simulate"))?;
+                draw_tasks(scenario, config.tasks, config.task_seed, &config.ranges, &|t| lab_holds(scenario, &model, t))
+            })
             .collect()
     });
     let tasks_folder = config.out.join("tasks");
@@ -152,11 +156,11 @@ fn scenario_files(folder: &Path) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-/// Whether the simulated gripper can hold the scenario's object in the task's grasp (the object
-/// fits between the fingers).
-fn lab_holds(scenario: &Scenario, task: &EvalTask) -> bool {
+/// Whether the simulated gripper can hold the scenario's object (`model`, loaded once) in the
+/// task's grasp: the object fits between the fingers.
+fn lab_holds(scenario: &Scenario, model: &ObjectModel, task: &EvalTask) -> bool {
     let mut scenario = scenario.clone();
     scenario.grasp = task.grasp;
     scenario.goal = Goal { contact: GoalContact::Offset(task.goal_offset), angle: task.goal_angle };
-    Task::from_scenario(&scenario).and_then(|t| simulated_lab(&scenario, &t, 0)).is_ok()
+    Task::from_scenario(&scenario).and_then(|t| SimRobot::new(model.clone(), t.initial_object_in_fingertip, &scenario.robot, scenario.sim.clone())).is_ok()
 }

@@ -3,7 +3,7 @@
 
 use super::summary::SlipSummary;
 use crate::{Error, Result};
-use opencv::core::{Mat, Vec3b, Vector};
+use opencv::core::{Mat, Vec3b};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -31,12 +31,7 @@ pub(super) fn write_success_vs_slip(path: &Path, slips: &[SlipSummary]) -> Resul
     let bgr: Vec<Vec3b> = rgb.chunks_exact(3).map(|p| Vec3b::from([p[2], p[1], p[0]])).collect();
     let image = Mat::new_rows_cols_with_data(HEIGHT as i32, WIDTH as i32, &bgr)
         .map_err(|e| Error::file(path, format!("cannot wrap the plot: {e}")))?;
-    let written = opencv::imgcodecs::imwrite(path.as_os_str(), &image, &Vector::new())
-        .map_err(|e| Error::file(path, format!("cannot write the PNG: {e}")))?;
-    if !written {
-        return Err(Error::file(path, "OpenCV could not write the PNG"));
-    }
-    Ok(())
+    crate::perception::write_png(path, &image)
 }
 
 fn draw(rgb: &mut [u8], slips: &[SlipSummary]) -> std::result::Result<(), String> {

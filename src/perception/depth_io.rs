@@ -84,7 +84,12 @@ pub fn write_depth_png(path: &Path, frame: &DepthFrame) -> Result<()> {
     let cols = frame.intrinsics.width as i32;
     let image = Mat::new_rows_cols_with_data(rows, cols, &frame.depth)
         .map_err(|e| Error::file(path, format!("cannot wrap the depth buffer: {e}")))?;
-    let written = imgcodecs::imwrite(path.as_os_str(), &image, &Vector::new())
+    write_png(path, &image)
+}
+
+/// Writes an OpenCV image as PNG (its encoder is chosen by the file name).
+pub(crate) fn write_png(path: &Path, image: &impl opencv::core::ToInputArray) -> Result<()> {
+    let written = imgcodecs::imwrite(path.as_os_str(), image, &Vector::new())
         .map_err(|e| Error::file(path, format!("cannot write the PNG: {e}")))?;
     if !written {
         return Err(Error::file(path, "OpenCV could not write the PNG"));

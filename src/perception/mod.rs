@@ -79,6 +79,7 @@ mod voxel_index;
 pub use camera::{CameraConfig, parse_camera_json, read_camera_json};
 pub use depth_filter::{BilateralFilter, DepthFilter, Smoothing, back_project, depth_view_cloud, filter_depth};
 pub use depth_io::{RawImage, read_depth_frame, read_depth_png, read_mask_png, write_depth_png};
+pub(crate) use depth_io::write_png;
 pub use frame::{CameraIntrinsics, DepthFrame};
 pub use fusion::{FusedModel, FusionConfig, FusionReport};
 pub use grasp::{GraspEstimate, estimate_grasp, planar_grasp};

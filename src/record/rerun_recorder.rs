@@ -104,6 +104,12 @@ impl RerunRecorder {
         self.stream.as_ref().ok_or_else(|| Error::file(&self.sink, "Rerun recording already finished"))
     }
 
+    /// Writes everything logged so far to the sink.
+    fn flush(&self) -> Result<()> {
+        let flushed = self.stream()?.flush_blocking();
+        flushed.map_err(|e| Error::file(&self.sink, format!("cannot write the Rerun recording: {e}")))
+    }
+
     fn log(&self, entity: &str, archetype: &impl AsComponents) -> Result<()> {
         self.stream()?.log(entity, archetype).map_err(|e| Error::file(&self.sink, format!("cannot log {entity}: {e}")))
     }
@@ -211,8 +217,7 @@ impl Recorder for RerunRecorder {
             Err(e) => tracing::warn!("the Rerun recording will not draw plans: {e}"),
         }
         // The session's parameters go to the file first, so that any cut-off prefix replays.
-        let flushed = self.stream()?.flush_blocking();
-        flushed.map_err(|e| Error::file(&self.sink, format!("cannot write the Rerun recording: {e}")))
+        self.flush()
     }
 
     fn robot_state(&mut self, state: &RobotState) -> Result<()> {
@@ -286,8 +291,7 @@ impl Recorder for RerunRecorder {
         // Each completed cycle goes to the file before the next starts: the file stays in step
         // order (the batcher would otherwise group a fast session by entity), and a killed
         // session keeps every cycle it completed.
-        let flushed = self.stream()?.flush_blocking();
-        flushed.map_err(|e| Error::file(&self.sink, format!("cannot write the Rerun recording: {e}")))
+        self.flush()
     }
 
     fn finish(&mut self, outcome: &SessionOutcome) -> Result<()> {

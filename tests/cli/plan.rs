@@ -1,12 +1,6 @@
 //! `inhand plan`: every shipped scenario plans; JSON follows the interface; exit codes 0/1/2.
 
-use crate::support::repo_path;
-use std::process::Command;
-
-fn inhand(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_inhand")).args(args).output().expect("the binary runs");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
-}
+use crate::support::{inhand, repo_path};
 
 #[test]
 fn every_shipped_scenario_is_accepted_by_plan() {

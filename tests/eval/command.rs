@@ -1,15 +1,10 @@
 //! `inhand eval` on a tiny configuration: the table, the JSON and the plot agree with the runs,
 //! and every run can be repeated from its task file.
 
-use crate::support::repo_path;
+use crate::support::{inhand, repo_path};
 use serde_json::Value;
 use std::path::Path;
 use std::process::Command;
-
-fn inhand(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_inhand")).args(args).output().expect("the binary runs");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
-}
 
 /// A folder with the paper's plug box and the YCB gelatin box (by an absolute mesh path).
 fn two_objects(dir: &Path) -> std::path::PathBuf {

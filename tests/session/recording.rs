@@ -1,12 +1,22 @@
 //! A session recorded to MCAP: the file holds the ROS 2 topics, replays to the same estimates and
 //! plans, and a copy cut off mid-way still replays up to its last complete chunk.
 
-use crate::support::repo_path;
+use crate::support::{inhand, repo_path};
 use std::process::Command;
 
-fn inhand(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_inhand")).args(args).output().expect("the binary runs");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+/// A copy of `recording` cut to the fraction `keep` of its bytes (as a killed process leaves it),
+/// replayed: it must replay with a cut-off warning and report itself truncated; its steps.
+fn replay_cut_copy(recording: &std::path::Path, keep: f64) -> Vec<serde_json::Value> {
+    let bytes = std::fs::read(recording).unwrap();
+    let extension = recording.extension().and_then(|e| e.to_str()).unwrap_or("bin");
+    let cut = recording.with_file_name(format!("cut.{extension}"));
+    std::fs::write(&cut, &bytes[..(bytes.len() as f64 * keep) as usize]).unwrap();
+    let (code, stdout, stderr) = inhand(&["replay", cut.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("warning") && stderr.contains("cut off"), "{stderr}");
+    let partial = json(&stdout);
+    assert_eq!(partial["truncated"], true);
+    partial["steps"].as_array().unwrap().clone()
 }
 
 /// `inhand run` on `scenario` with `extra` arguments, recording to `rrd` and `mcap`, in the
@@ -91,22 +101,15 @@ fn a_recorded_session_replays_to_the_same_estimates_and_plans() {
     assert!(replayed.iter().filter(|s| s["pushes_planned"].as_u64().unwrap() > 0).count() as u64 >= pushes);
 
     // Cut off mid-way, as a killed process would leave it.
-    let bytes = std::fs::read(&mcap).unwrap();
-    let cut = dir.path().join("cut.mcap");
-    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
-    let (code, stdout, stderr) = inhand(&["replay", cut.to_str().unwrap(), "--json"]);
-    assert_eq!(code, 0, "{stderr}");
-    assert!(stderr.contains("warning") && stderr.contains("cut off"), "{stderr}");
-    let partial = json(&stdout);
-    assert_eq!(partial["truncated"], true);
-    let partial_steps = partial["steps"].as_array().unwrap();
+    let partial_steps = &replay_cut_copy(&mcap, 0.6);
     assert!(!partial_steps.is_empty() && partial_steps.len() < replayed.len());
     for (a, b) in partial_steps.iter().zip(replayed) {
         assert_eq!(a, b, "the complete prefix replays as before");
     }
 
     // Nothing complete left: invalid input.
-    std::fs::write(&cut, &bytes[..40]).unwrap();
+    let cut = dir.path().join("stub.mcap");
+    std::fs::write(&cut, &std::fs::read(&mcap).unwrap()[..40]).unwrap();
     let (code, _, stderr) = inhand(&["replay", cut.to_str().unwrap()]);
     assert_eq!(code, 1, "{stderr}");
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
@@ -259,16 +262,8 @@ fn the_rrd_of_a_session_replays_to_the_same_estimates_and_plans_as_its_mcap() {
     }
 
     // Cut off mid-way: the prefix replays, with a warning.
-    let bytes = std::fs::read(&rrd).unwrap();
-    let cut = dir.path().join("cut.rrd");
-    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
-    let (code, stdout, stderr) = inhand(&["replay", cut.to_str().unwrap(), "--json"]);
-    assert_eq!(code, 0, "{stderr}");
-    assert!(stderr.contains("warning") && stderr.contains("cut off"), "{stderr}");
-    let partial = json(&stdout);
-    assert_eq!(partial["truncated"], true);
-    let partial_steps = partial["steps"].as_array().unwrap();
-    assert!(!partial_steps.is_empty() && partial_steps.len() <= b.len(), "{partial}");
+    let partial_steps = replay_cut_copy(&rrd, 0.5);
+    assert!(!partial_steps.is_empty() && partial_steps.len() <= b.len(), "{partial_steps:?}");
     assert_eq!(partial_steps[0], b[0], "the prefix replays as the whole file did");
 }
 

@@ -6,6 +6,12 @@ use nalgebra::{Point3, Vector3};
 use parry3d_f64::shape::{Cuboid, TriMesh};
 use std::path::PathBuf;
 
+/// Runs the `inhand` binary: its exit code, stdout and stderr.
+pub(crate) fn inhand(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_inhand")).args(args).output().expect("the binary runs");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
 /// A path inside the repository.
 pub(crate) fn repo_path(relative: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(relative)
