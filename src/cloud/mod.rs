@@ -4,12 +4,14 @@
 //! perception never see them. Spatial queries go through [`SpatialGrid`], a hashed voxel grid whose
 //! radius-bounded nearest-neighbour search is what eq. 1, eq. 2, normal estimation and ICP need.
 
+mod delta;
 mod grid;
 mod mesh;
 mod normals;
 mod ply;
 mod voxel;
 
+pub use delta::{CloudDelta, CloudPoint};
 pub use grid::SpatialGrid;
 pub use mesh::{load_mesh, sample_surface, MeshSampling};
 pub use normals::estimate_normals;

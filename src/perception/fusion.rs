@@ -2,12 +2,16 @@
 //! the start becomes known after pushes (section VI). A voxel map keeps, per voxel, the sums of the
 //! points and normals that fell in it and their count; the model is their averages.
 //!
+//! Every change is also kept as a [`CloudDelta`] until [`FusedModel::take_delta`] hands it out:
+//! the voxels whose average moved and the ones that are new, so the planner updates its index
+//! instead of rebuilding it.
+//!
 //! Memory is bounded by [`FusionConfig::max_voxels`]. The policy when the map is full: new voxels
 //! are refused (and counted in the [`FusionReport`]); voxels already in the map keep being refined.
 //! The model therefore never forgets what it has seen, and the caller learns when it stops growing.
 
 use super::view_normals::estimate_view_normals;
-use crate::cloud::PointCloud;
+use crate::cloud::{CloudDelta, CloudPoint, PointCloud};
 use crate::geometry::Pose;
 use crate::{Error, Result};
 use nalgebra::{Point3, Vector3};
@@ -38,6 +42,15 @@ struct Voxel {
     count: u32,
 }
 
+impl Voxel {
+    /// The model point of the voxel: the average of its points and their normals.
+    fn model_point(&self) -> (Point3<f64>, Vector3<f64>) {
+        (Point3::from(self.point_sum / self.count as f64), self.normal_sum.try_normalize(1e-6).unwrap_or(self.first_normal))
+    }
+}
+
+type VoxelKey = (i32, i32, i32);
+
 /// What one integration did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct FusionReport {
@@ -53,7 +66,10 @@ pub struct FusionReport {
 #[derive(Debug, Clone)]
 pub struct FusedModel {
     config: FusionConfig,
-    voxels: HashMap<(i32, i32, i32), Voxel>,
+    voxels: HashMap<VoxelKey, Voxel>,
+    /// Voxels changed since the last [`FusedModel::take_delta`], with their model point before
+    /// the first change (`None`: new).
+    changed: HashMap<VoxelKey, Option<(Point3<f64>, Vector3<f64>)>>,
 }
 
 impl FusedModel {
@@ -63,7 +79,7 @@ impl FusedModel {
         if !(positive(config.voxel_m) && positive(config.normal_radius_m) && config.max_voxels > 0) {
             return Err(Error::InvalidConfig(format!("unusable fusion configuration {config:?}")));
         }
-        Ok(Self { config, voxels: HashMap::new() })
+        Ok(Self { config, voxels: HashMap::new(), changed: HashMap::new() })
     }
 
     /// Number of voxels (model points).
@@ -88,6 +104,7 @@ impl FusedModel {
             let full = self.voxels.len() >= self.config.max_voxels;
             match self.voxels.get_mut(&key) {
                 Some(voxel) => {
+                    self.changed.entry(key).or_insert_with(|| Some(voxel.model_point()));
                     voxel.point_sum += p.coords;
                     voxel.normal_sum += n;
                     voxel.count += 1;
@@ -95,6 +112,7 @@ impl FusedModel {
                 }
                 None if full => report.refused_points += 1,
                 None => {
+                    self.changed.entry(key).or_insert(None);
                     self.voxels.insert(key, Voxel { point_sum: p.coords, normal_sum: *n, first_normal: *n, count: 1 });
                     report.new_voxels += 1;
                 }
@@ -124,10 +142,28 @@ impl FusedModel {
         let mut points = Vec::with_capacity(keys.len());
         let mut normals = Vec::with_capacity(keys.len());
         for key in keys {
-            let voxel = &self.voxels[&key];
-            points.push(Point3::from(voxel.point_sum / voxel.count as f64));
-            normals.push(voxel.normal_sum.try_normalize(1e-6).unwrap_or(voxel.first_normal));
+            let (point, normal) = self.voxels[&key].model_point();
+            points.push(point);
+            normals.push(normal);
         }
         PointCloud::new(points, Some(normals)).ok()
+    }
+
+    /// What changed in the model (as [`FusedModel::to_cloud`] gives it) since the last call: the
+    /// old points of voxels that moved, and the new points of voxels that moved or appeared.
+    pub fn take_delta(&mut self) -> CloudDelta {
+        let mut changed: Vec<_> = self.changed.drain().collect();
+        changed.sort_unstable_by_key(|(key, _)| *key);
+        let mut delta = CloudDelta::default();
+        for (key, before) in changed {
+            let now = self.voxels[&key].model_point();
+            if before == Some(now) {
+                continue;
+            }
+            let as_point = |(p, n): (Point3<f64>, Vector3<f64>)| -> CloudPoint { (p, Some(n)) };
+            delta.removed.extend(before.map(as_point));
+            delta.added.push(as_point(now));
+        }
+        delta
     }
 }
