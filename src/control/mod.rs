@@ -64,6 +64,7 @@
 mod arm;
 mod config;
 mod ects;
+mod ik;
 mod kinematics;
 mod motion;
 mod path;
@@ -76,6 +77,7 @@ pub mod yumi;
 pub use arm::{Arm, ArmJoints, Contact, GripperCommand, JOINTS_PER_ARM, JointVector};
 pub use config::RobotConfig;
 pub use ects::{ActiveLimit, Ects, EctsCommand, EctsConfig, LimitKind};
+pub use ik::{IkConfig, IkOutcome, solve_pose};
 pub use kinematics::{ArmChain, ArmJacobian, ChainPoses, RevoluteJoint, urdf_origin};
 pub use motion::{rotation_twist, translation_twist};
 pub use primitive::{PushCommand, PushConfig, PushMotion, PushReport, PushStep, StepOutcome, StepReport, execute_push};

@@ -119,6 +119,18 @@ impl PushCommand {
         pusher_pose(self.point_in_fingertip, &self.direction_in_fingertip)
     }
 
+    /// The pose of P in F where the push ends as planned, with the grasping fingertip held still
+    /// (a = 1): the contact pose moved `distance` along u, or turned by `angle` about z_F.
+    pub fn end_pose(&self) -> Pose {
+        match self.motion {
+            PushMotion::Translation { distance } => {
+                let along = Vector3::new(self.direction_in_fingertip.x, self.direction_in_fingertip.y, 0.0) * distance;
+                pusher_pose(self.point_in_fingertip + along, &self.direction_in_fingertip)
+            }
+            PushMotion::Rotation { angle } => Pose::rotation(Vector3::z() * angle) * self.contact_pose(),
+        }
+    }
+
     /// The approach pose of IV-B step 1: the contact pose moved `approach_distance` back along u.
     pub fn approach_pose(&self, approach_distance: f64) -> Pose {
         let back = Vector3::new(self.direction_in_fingertip.x, self.direction_in_fingertip.y, 0.0) * approach_distance;
