@@ -57,14 +57,10 @@ pub enum Infeasible {
     /// P_d = ∅ on a full model: the desired contact is not on the object.
     #[error("the desired contact is off the object (no model point within δ of it)")]
     GoalOffObject,
-    /// Algorithm 3 stopped at max_it, or could not make progress at all.
-    #[error("not reached within {iterations} iterations: {detail}")]
-    MaxIterations {
-        /// Iterations run.
-        iterations: usize,
-        /// What stopped progress.
-        detail: String,
-    },
+    /// Neither the greedy Algorithm 3 nor the lattice search reached cd; the explanation says
+    /// where the search ended and which rule rejected each candidate there.
+    #[error("{}", .0.summary())]
+    NoPlan(Box<crate::planner::Explanation>),
 }
 
 impl Infeasible {
@@ -73,7 +69,12 @@ impl Infeasible {
         match self {
             Infeasible::RegraspNeeded => "regrasp_needed",
             Infeasible::GoalOffObject => "goal_off_object",
-            Infeasible::MaxIterations { .. } => "max_iterations",
+            // The lattice search visited every configuration it could reach: no plan at its
+            // resolution.
+            Infeasible::NoPlan(e) if e.exhausted => "infeasible",
+            // It stopped at its budget (or did not run): not a proof.
+            Infeasible::NoPlan(e) if e.search == crate::planner::SearchKind::Graph => "search_limit",
+            Infeasible::NoPlan(_) => "max_iterations",
         }
     }
 }

@@ -38,6 +38,11 @@ pub(super) struct EvalArgs {
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
+    /// Only plan: draw the tasks without the "the planner solves it" filter, plan each on the
+    /// object's full model, and report per object what the greedy search, the lattice search and
+    /// the infeasibility proofs made of them (`OUT/planning.md`, `OUT/planning.json`).
+    #[arg(long)]
+    planning_only: bool,
 }
 
 pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> {
@@ -61,6 +66,9 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         ranges: TaskRanges::default(),
         out: args.out.clone(),
     };
+    if args.planning_only {
+        return planning_only(args, &config, &pool);
+    }
     let spinner = ProgressBar::new_spinner().with_message("drawing reachable tasks");
     spinner.enable_steady_tick(std::time::Duration::from_millis(200));
     let prepared = prepare(&config, &pool)?;
@@ -114,6 +122,27 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
     }
     if was_interrupted {
         return Err(Error::Interrupted);
+    }
+    Ok(0)
+}
+
+/// `--planning-only`: the planning census.
+fn planning_only(args: &EvalArgs, config: &EvalConfig, pool: &rayon::ThreadPool) -> Result<i32> {
+    let spinner = ProgressBar::new_spinner().with_message("planning the drawn tasks");
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let rows = crate::eval::planning_census(config, pool)?;
+    spinner.finish_and_clear();
+    std::fs::create_dir_all(&args.out).map_err(|e| Error::io(&args.out, e))?;
+    let markdown = crate::eval::census_markdown(&rows);
+    let json = crate::eval::census_json(&rows);
+    for (name, text) in [("planning.md", markdown.clone()), ("planning.json", format!("{json:#}\n"))] {
+        let path = args.out.join(name);
+        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
+    }
+    if args.json {
+        super::print_json(&json);
+    } else {
+        super::write_stdout(&markdown);
     }
     Ok(0)
 }

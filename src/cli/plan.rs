@@ -1,8 +1,10 @@
-//! `inhand plan --scenario FILE [--json]`: the plan of Algorithm 3 for a scenario.
+//! `inhand plan --scenario FILE [--json] [--rrd FILE]`: the plan for a scenario (the greedy
+//! Algorithm 3, then the lattice search), or why there is none.
 
-use crate::planner::{in_hand_path, Plan, PlanRequest, PushMotion};
+use crate::geometry::{PlanarGrasp, SlidingPlane};
+use crate::planner::{CandidateMotion, Explanation, GoalContact, Plan, PlanTask, Planner, PushMotion};
 use crate::scenario::Scenario;
-use crate::{Error, Result};
+use crate::{Error, Infeasible, Result};
 use serde_json::{json, Value};
 use std::path::PathBuf;
 
@@ -15,20 +17,23 @@ pub(super) struct PlanArgs {
     /// Print one JSON object on stdout instead of text.
     #[arg(long)]
     json: bool,
+    /// Draw the slice, its borders and normals, and the plan or the rejected candidates into a
+    /// Rerun recording.
+    #[arg(long, value_name = "FILE")]
+    rrd: Option<PathBuf>,
 }
 
 pub(super) fn run(args: &PlanArgs) -> Result<i32> {
     let scenario = Scenario::load(&args.scenario)?;
     let cloud = scenario.object.cloud()?;
     tracing::info!(points = cloud.len(), "object cloud loaded");
-    let request = PlanRequest {
-        cloud: &cloud,
-        coverage: scenario.object.coverage,
-        initial: scenario.grasp,
-        goal: scenario.goal,
-        avoid: &[],
-    };
-    match in_hand_path(&request, &scenario.planner) {
+    let mut planner = Planner::new(cloud, scenario.object.coverage, scenario.planner.clone())?;
+    let request = PlanTask { initial: scenario.grasp, goal: scenario.goal, tolerance: None, pusher_side: None, admissibility: None };
+    let outcome = planner.plan(&request);
+    if let Some(path) = &args.rrd {
+        draw(&mut planner, &scenario, path, &outcome)?;
+    }
+    match outcome {
         Ok(plan) => {
             if args.json {
                 super::print_json(&plan_json(&plan));
@@ -39,16 +44,41 @@ pub(super) fn run(args: &PlanArgs) -> Result<i32> {
         }
         Err(Error::Infeasible(why)) => {
             if args.json {
-                super::print_json(&json!({
+                let mut out = json!({
                     "schema_version": 1, "feasible": false, "reason": why.reason(), "detail": why.to_string(),
-                }));
+                });
+                if let Infeasible::NoPlan(explanation) = &why {
+                    out["explanation"] = explanation.to_json();
+                }
+                super::print_json(&out);
             } else {
                 super::write_stdout(&format!("{}: no plan: {why}\n", scenario.name));
+                if let Infeasible::NoPlan(explanation) = &why {
+                    super::write_stdout(&explanation_text(explanation));
+                }
             }
             Ok(2)
         }
         Err(e) => Err(e),
     }
+}
+
+/// Writes the `--rrd` drawing of the outcome (an error that is not a verdict draws nothing).
+fn draw(planner: &mut Planner, scenario: &Scenario, path: &std::path::Path, outcome: &Result<Plan>) -> Result<()> {
+    let drawn = match outcome {
+        Ok(plan) => Ok(plan),
+        Err(Error::Infeasible(Infeasible::NoPlan(explanation))) => Err(explanation.as_ref()),
+        Err(_) => return Ok(()),
+    };
+    let plane = SlidingPlane::new(scenario.grasp.contact, &scenario.grasp.closing_axis)?;
+    let goal_contact = match scenario.goal.contact {
+        GoalContact::Offset(offset) => offset,
+        GoalContact::Contact(p) => plane.project(&p),
+    };
+    let initial = PlanarGrasp::new(nalgebra::Vector2::zeros(), scenario.grasp.angle);
+    let goal = PlanarGrasp::new(goal_contact, scenario.goal.angle);
+    let context = planner.context(&scenario.grasp.contact, &scenario.grasp.closing_axis)?;
+    crate::record::write_plan_rrd(path, &context, &initial, &goal, drawn)
 }
 
 /// The plan in the JSON interface of the `plan` command.
@@ -75,6 +105,7 @@ pub(crate) fn plan_json(plan: &Plan) -> Value {
     json!({
         "schema_version": 1,
         "feasible": true,
+        "search": plan.search.name(),
         "pushes": pushes,
         "translations": plan.translations.iter().map(|t| json!([t.x, t.y])).collect::<Vec<_>>(),
         "rotations": plan.rotations,
@@ -89,8 +120,8 @@ fn print_text(scenario: &Scenario, plan: &Plan) {
     let (f, g) = (&plan.final_grasp, &plan.goal);
     let _ = writeln!(
         text,
-        "{}: {} push(es), final contact ({:.4}, {:.4}) m, final angle {:.3} rad (goal ({:.4}, {:.4}), {:.3})",
-        scenario.name, plan.pushes.len(), f.contact.x, f.contact.y, f.angle, g.contact.x, g.contact.y, g.angle
+        "{}: {} push(es) by the {} search, final contact ({:.4}, {:.4}) m, final angle {:.3} rad (goal ({:.4}, {:.4}), {:.3})",
+        scenario.name, plan.pushes.len(), plan.search.name(), f.contact.x, f.contact.y, f.angle, g.contact.x, g.contact.y, g.angle
     );
     for (i, push) in plan.pushes.iter().enumerate() {
         let p = push.point.point_object;
@@ -106,4 +137,22 @@ fn print_text(scenario: &Scenario, plan: &Plan) {
         );
     }
     super::write_stdout(&text);
+}
+
+/// The candidates the search rejected where it ended, one line each, grouped by rule.
+fn explanation_text(explanation: &Explanation) -> String {
+    use std::fmt::Write;
+    let mut text = String::new();
+    if !explanation.greedy_detail.is_empty() {
+        let _ = writeln!(text, "  greedy search: {}", explanation.greedy_detail);
+    }
+    for candidate in &explanation.candidates {
+        let what = match candidate.motion {
+            CandidateMotion::Translation(d) => format!("slide along ({:+.3}, {:+.3})", d.x, d.y),
+            CandidateMotion::Rotation(r) => format!("rotate by {r:+.3} rad"),
+        };
+        let detail = candidate.rejection.detail.as_deref().map(|d| format!(": {d}")).unwrap_or_default();
+        let _ = writeln!(text, "  {what}: rejected by {}{detail}", candidate.rejection.rule.name());
+    }
+    text
 }

@@ -8,7 +8,11 @@
 //!    `inhand run`;
 //! 2. [`run_all`]: the sessions, in parallel;
 //! 3. [`Summary`], [`write_reports`]: `summary.md`, `runs.json`, `success_vs_slip.png`.
+//!
+//! [`planning_census`] plans tasks drawn the same way, without the planner filter, and counts
+//! what the planner makes of them (`--planning-only`).
 
+mod census;
 mod plot;
 mod report;
 mod runs;
@@ -16,11 +20,12 @@ mod summary;
 mod task_file;
 mod tasks;
 
+pub use census::{census, census_json, census_markdown, CensusRow};
 pub use report::{runs_json, summary_json, summary_markdown, EvalHeader};
 pub use runs::{run_all, Mode, RunRecord, RunSpec};
 pub use summary::{percentile, ModeStats, ObjectSummary, SlipSummary, Summary};
 pub use task_file::task_scenario_toml;
-pub use tasks::{draw_tasks, DrawnTasks, EvalTask, TaskKind, TaskRanges};
+pub use tasks::{draw_candidates, draw_tasks, task_planner, DrawnTasks, EvalTask, TaskKind, TaskRanges};
 
 use crate::planner::{Goal, GoalContact};
 use crate::scenario::{ObjectSource, Scenario};
@@ -123,6 +128,26 @@ pub fn prepare(config: &EvalConfig, pool: &rayon::ThreadPool) -> Result<Prepared
         objects.push(EvalObject { name: scenario.name.clone(), scenario: scenario.path.clone(), drawn });
     }
     Ok(Prepared { objects, skipped, specs })
+}
+
+/// The planning census of every object of the folder (on `pool`), in file order.
+pub fn planning_census(config: &EvalConfig, pool: &rayon::ThreadPool) -> Result<Vec<CensusRow>> {
+    let mut scenarios = Vec::new();
+    for path in scenario_files(&config.scenarios)? {
+        let scenario = Scenario::load(&path)?;
+        if matches!(scenario.object.source, ObjectSource::Mesh(_) | ObjectSource::Procedural(_)) {
+            scenarios.push(scenario);
+        }
+    }
+    pool.install(|| {
+        scenarios
+            .par_iter()
+            .map(|scenario| {
+                let model = scenario.object.model()?.ok_or_else(|| Error::file(&scenario.path, "no surface to simulate"))?;
+                census(scenario, config.tasks, config.task_seed, &config.ranges, &|t| lab_holds(scenario, &model, t))
+            })
+            .collect()
+    })
 }
 
 /// Writes `summary.md`, `runs.json` and `success_vs_slip.png` into `out`. The plot needs a

@@ -1,10 +1,12 @@
-//! Random reachable tasks on an object: an initial grasp c0 = <p0, α0> and a desired grasp cd on
-//! its surface, drawn around the scenario's own grasp (the closing axis z̃ it states is how the
-//! object is held), kept only when Algorithm 3, with the settings the loop plans with, finds a
-//! plan for them on the object's full model and the simulated gripper can hold the object there.
+//! Random tasks on an object: an initial grasp c0 = <p0, α0> and a desired grasp cd on its
+//! surface, drawn around the scenario's own grasp (the closing axis z̃ it states is how the object
+//! is held) where the finger can touch and the gripper can hold the object. [`draw_tasks`] keeps
+//! the reachable ones: the planner, with the settings the loop plans with, finds a plan for them
+//! on the object's full model and the simulated gripper can hold the object there;
+//! [`draw_candidates`] keeps what its caller says (the planning census keeps them all).
 
 use crate::geometry::{unit_at, wrap_angle, ObjectGrasp, SlidingPlane};
-use crate::planner::{in_hand_path, GoalContact, PlanRequest};
+use crate::planner::{Goal, GoalContact, PlanTask, Planner};
 use crate::scenario::Scenario;
 use crate::sim::ObjectModel;
 use crate::{Error, Result};
@@ -59,6 +61,17 @@ impl EvalTask {
     pub fn rotation_rad(&self) -> f64 {
         wrap_angle(self.goal_angle - self.grasp.angle).abs()
     }
+
+    /// The task as the planner takes it.
+    pub fn plan_task(&self) -> PlanTask<'static> {
+        PlanTask {
+            initial: self.grasp,
+            goal: Goal { contact: GoalContact::Offset(self.goal_offset), angle: self.goal_angle },
+            tolerance: None,
+            pusher_side: None,
+            admissibility: None,
+        }
+    }
 }
 
 /// The sizes of the tasks drawn.
@@ -109,12 +122,31 @@ pub fn draw_tasks(
     ranges: &TaskRanges,
     check_lab: &dyn Fn(&EvalTask) -> bool,
 ) -> Result<DrawnTasks> {
+    let mut planner = task_planner(scenario)?;
+    draw_candidates(scenario, count, seed, ranges, &mut |task| {
+        planner.plan(&task.plan_task()).is_ok() && check_lab(task)
+    })
+}
+
+/// The planner a task draw plans with: the loop's settings ([`crate::session::loop_planner`]) on
+/// the object's full model, so that a task kept is one the loop's planner can solve.
+pub fn task_planner(scenario: &Scenario) -> Result<Planner> {
+    let config = crate::session::loop_planner(&crate::session::SessionConfig::default(), &scenario.planner);
+    Planner::new(scenario.object.cloud()?, scenario.object.coverage, config)
+}
+
+/// Draws candidates for the scenario's object, deterministically from `seed`, until `keep` has
+/// accepted `count` of them or the attempts run out.
+pub fn draw_candidates(
+    scenario: &Scenario,
+    count: usize,
+    seed: u64,
+    ranges: &TaskRanges,
+    keep: &mut dyn FnMut(&EvalTask) -> bool,
+) -> Result<DrawnTasks> {
     let model = scenario.object.model()?.ok_or_else(|| {
         Error::file(&scenario.path, "eval needs an object with a surface ([object] mesh or shape)")
     })?;
-    let cloud = scenario.object.cloud()?;
-    // Planned as the loop plans, so that a task kept is one the loop's planner can solve.
-    let planner = crate::session::loop_planner(&crate::session::SessionConfig::default(), &scenario.planner);
     let surface = Surface::new(&model, *scenario.grasp.closing_axis, ranges.max_contact_tilt_rad);
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ stable_hash(&scenario.name));
     let mut tasks = Vec::with_capacity(count);
@@ -122,14 +154,7 @@ pub fn draw_tasks(
     while tasks.len() < count && candidates < count.max(1) * ranges.attempts_per_task {
         candidates += 1;
         let Some(task) = candidate(&surface, tasks.len(), ranges, scenario.planner.epsilon, &mut rng) else { continue };
-        let request = PlanRequest {
-            cloud: &cloud,
-            coverage: scenario.object.coverage,
-            initial: task.grasp,
-            goal: crate::planner::Goal { contact: GoalContact::Offset(task.goal_offset), angle: task.goal_angle },
-            avoid: &[],
-        };
-        if in_hand_path(&request, &planner).is_ok() && check_lab(&task) {
+        if keep(&task) {
             tasks.push(task);
         }
     }

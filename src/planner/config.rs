@@ -20,8 +20,12 @@ pub struct PlannerConfig {
     pub r_delta: f64,
     /// t_Δ: sliding distance of one translation step, metres.
     pub t_delta: f64,
-    /// max_it of Algorithm 3.
+    /// max_it of Algorithm 3 (and the longest run of t_Δ steps one push of the lattice search
+    /// makes).
     pub max_iterations: usize,
+    /// Configurations the lattice search may expand when the greedy Algorithm 3 fails (0: no
+    /// lattice search, the paper's planner alone).
+    pub max_graph_expansions: usize,
     /// The initial contact p̃0 is refused when no cloud point lies this close to it, metres.
     pub max_contact_distance: f64,
     /// Finger body length from the contact towards the gripper base, metres (section III-F).
@@ -49,6 +53,7 @@ impl Default for PlannerConfig {
             r_delta: 0.17,
             t_delta: 0.01,
             max_iterations: 100,
+            max_graph_expansions: 20_000,
             max_contact_distance: 0.05,
             finger_length: 0.0522,
             finger_width: 0.0212,

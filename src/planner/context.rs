@@ -1,12 +1,15 @@
-//! Everything Algorithms 1-3 consult while planning one task: the cloud, the plane frame, the
-//! planar maps, the finger, and the derived constants, built once per call.
+//! Everything Algorithms 1-3 and the lattice search consult while planning one task: the slice
+//! of the kept index at the contact, the plane frame, the finger, the border's push surfaces,
+//! the caller's admissibility predicate, and a tally of the rules that rejected motions.
 
+use super::admissible::PushAdmissibility;
+use super::explain::{Rejection, Rule, RuleCounts};
 use super::finger::FingerModel;
-use super::slice::{MapSettings, SliceMap};
-use super::{Coverage, PlannerConfig};
-use crate::cloud::PointCloud;
+use super::slice::Slice;
+use super::PlannerConfig;
 use crate::geometry::{angle_of, PlanarGrasp, SlidingPlane};
 use nalgebra::{Vector2, Vector3};
+use std::cell::RefCell;
 use std::collections::BTreeSet;
 
 /// Radius around the current contact that the fingertip test leaves out, metres.
@@ -24,12 +27,10 @@ pub(super) struct BorderPoint {
 }
 
 /// The planner's view of one task.
-#[derive(Debug)]
 pub struct PlanningContext<'a> {
-    pub(super) cloud: &'a PointCloud,
+    pub(super) slice: Slice<'a>,
     pub(super) plane: SlidingPlane,
     pub(super) config: &'a PlannerConfig,
-    pub(super) map: SliceMap,
     pub(super) finger: FingerModel,
     /// The footprint's border where it has a normal: the surfaces a pusher can push.
     pub(super) border: Vec<BorderPoint>,
@@ -37,35 +38,32 @@ pub struct PlanningContext<'a> {
     pub(super) normal_directions: Vec<f64>,
     /// The pushing arm's side projected on the plane, when configured.
     pub(super) pusher_side_plane: Option<Vector2<f64>>,
-    /// Radius of the neighbourhood used to estimate a border's normal, metres.
-    pub(super) normal_radius: f64,
-    /// Push points to stay away from, plane frame.
-    pub(super) avoid: Vec<Vector2<f64>>,
+    /// The caller's say on each push.
+    pub(super) admissibility: Option<&'a dyn PushAdmissibility>,
+    /// Rejections of every motion evaluated, by rule.
+    pub(super) tally: RefCell<RuleCounts>,
+}
+
+impl std::fmt::Debug for PlanningContext<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlanningContext")
+            .field("plane", &self.plane)
+            .field("border_points", &self.border.len())
+            .field("admissibility", &self.admissibility.is_some())
+            .finish_non_exhaustive()
+    }
 }
 
 impl<'a> PlanningContext<'a> {
-    /// Builds the maps of `cloud` around `plane`.
-    pub fn new(cloud: &'a PointCloud, plane: SlidingPlane, coverage: Coverage, config: &'a PlannerConfig) -> Self {
-        Self::with_settings(cloud, plane, MapSettings::for_planner(config, coverage), config)
-    }
-
-    /// Builds the maps of `cloud` around `plane` with explicit map settings.
-    pub fn with_settings(
-        cloud: &'a PointCloud,
+    /// The context of a plan on `slice` in `plane`.
+    pub(super) fn new(
+        slice: Slice<'a>,
         plane: SlidingPlane,
-        settings: MapSettings,
         config: &'a PlannerConfig,
+        admissibility: Option<&'a dyn PushAdmissibility>,
     ) -> Self {
-        let map = SliceMap::new(cloud, &plane, &settings);
-        let normal_radius = (3.0 * map.cell_size()).max(0.006);
-        let border: Vec<BorderPoint> = map
-            .border_cells()
-            .into_iter()
-            .filter_map(|point| {
-                let (normal, height) = map.surface_at(cloud, &plane, &point, normal_radius)?;
-                Some(BorderPoint { point, normal, height })
-            })
-            .collect();
+        let border: Vec<BorderPoint> =
+            slice.border().map(|(point, normal, height)| BorderPoint { point, normal, height }).collect();
         // Directions quantised to 0.5° so that a straight face contributes one candidate.
         let quantum = 0.5f64.to_radians();
         let keys: BTreeSet<i64> = border.iter().map(|b| (angle_of(&b.normal) / quantum).round() as i64).collect();
@@ -75,26 +73,48 @@ impl<'a> PlanningContext<'a> {
             .map(|s| plane.project_direction(&Vector3::from(s)))
             .and_then(|v| v.try_normalize(1e-6));
         let finger = FingerModel { length: config.finger_length, width: config.finger_width };
-        Self { cloud, plane, config, map, finger, border, normal_directions, pusher_side_plane, normal_radius, avoid: Vec::new() }
+        Self {
+            slice,
+            plane,
+            config,
+            finger,
+            border,
+            normal_directions,
+            pusher_side_plane,
+            admissibility,
+            tally: RefCell::new(RuleCounts::default()),
+        }
     }
 
-    /// The same context, refusing push points within [`super::AVOID_RADIUS`] of `points` (object
-    /// frame).
-    pub fn avoiding(mut self, points: &[nalgebra::Point3<f64>]) -> Self {
-        self.avoid = points.iter().map(|p| self.plane.project(p)).collect();
-        self
+    /// The slice of the model the plan reads.
+    pub fn slice(&self) -> &Slice<'a> {
+        &self.slice
     }
 
-    /// Whether a push point is allowed (not near an avoided one).
-    pub(super) fn allowed(&self, point: &Vector2<f64>) -> bool {
-        self.avoid.iter().all(|a| (a - point).norm() > super::AVOID_RADIUS)
+    /// The sliding-plane frame.
+    pub fn plane(&self) -> &SlidingPlane {
+        &self.plane
+    }
+
+    /// Counts a rejection and passes it on.
+    pub(super) fn rejected<T>(&self, result: Result<T, Rejection>) -> Result<T, Rejection> {
+        if let Err(rejection) = &result {
+            self.tally.borrow_mut().add(rejection.rule);
+        }
+        result
     }
 
     /// Whether the fingertip can slide from `from` to `to` with the finger at `angle`: every
     /// sample of the segment passes the fingertip test and the body is free at each end
     /// (section III-F, the second and third infeasibility cases).
-    pub fn segment_admissible(&self, from: &Vector2<f64>, to: &Vector2<f64>, angle: f64) -> bool {
-        self.segment_fingertip_admissible(from, to) && !self.body_collides_along(from, to, angle)
+    pub fn segment_admissible(&self, from: &Vector2<f64>, to: &Vector2<f64>, angle: f64) -> Result<(), Rule> {
+        if !self.segment_fingertip_admissible(from, to) {
+            return Err(Rule::FingertipLeavesSlice);
+        }
+        if self.body_collides_along(from, to, angle) {
+            return Err(Rule::FingerBodyCollides);
+        }
+        Ok(())
     }
 
     /// The fingertip test along a segment. Samples within [`START_TOLERANCE`] of the start are
@@ -103,7 +123,7 @@ impl<'a> PlanningContext<'a> {
     pub fn segment_fingertip_admissible(&self, from: &Vector2<f64>, to: &Vector2<f64>) -> bool {
         self.samples(from, to)
             .filter(|p| (p - from).norm() > START_TOLERANCE)
-            .all(|p| self.map.fingertip_admissible(&p))
+            .all(|p| self.slice.fingertip_admissible(&p))
     }
 
     /// The body test along a segment (every few cells and at the end).
@@ -111,11 +131,11 @@ impl<'a> PlanningContext<'a> {
         self.samples(from, to)
             .step_by(4)
             .chain(std::iter::once(*to))
-            .any(|p| self.finger.body_collides(&self.map, &PlanarGrasp::new(p, angle)))
+            .any(|p| self.finger.body_collides(&self.slice, &PlanarGrasp::new(p, angle)))
     }
 
     fn samples(&self, from: &Vector2<f64>, to: &Vector2<f64>) -> impl Iterator<Item = Vector2<f64>> {
-        let n = ((to - from).norm() / (self.map.cell_size() * 0.5)).ceil().max(1.0) as usize;
+        let n = ((to - from).norm() / (self.slice.cell_size() * 0.5)).ceil().max(1.0) as usize;
         let (from, to) = (*from, *to);
         (1..=n).map(move |k| from + (to - from) * (k as f64 / n as f64))
     }

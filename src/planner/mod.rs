@@ -4,33 +4,46 @@
 //!
 //! | file | paper |
 //! |---|---|
-//! | [`slice`] | eq. 1 (P_s), eq. 2 (A_d, P_d), the regrasp test, the planar maps |
+//! | `grid`, `index` | the kept index of a model per closing axis: cells, footprint, border surfaces |
+//! | [`slice`] | eq. 1 (P_s), eq. 2 (A_d, P_d), the regrasp test, the slice at one contact |
 //! | `push` | III-E: push feasibility with η, translational and rotational push points |
 //! | [`finger`] | III-F: the finger body, its collisions, the swept sector of a rotation |
 //! | `reconfigure` | Algorithms 1 and 2 |
-//! | `path` | Algorithm 3 |
+//! | `path` | Algorithm 3 (greedy) |
+//! | `search` | the lattice search when the greedy fails (complete at t_Δ and r_Δ) |
+//! | `explain` | why no plan: each candidate at the end of the search and the rule that rejected it |
+//! | `admissible` | the caller's predicate on a push (the pushing arm's reach) |
+//! | `plan` | the [`Planner`] that keeps its indices between plans, and [`in_hand_path`] |
 //! | `merge` | III-G: merging into N ≤ 2K − 1 pushes |
 //!
 //! Signs follow the DESIGN conventions: T and R are the **fingertip's** motion on the object in
 //! the sliding-plane frame; a push's direction is the pusher's motion relative to the grasping
 //! gripper (−d for a translation along d).
 
+mod admissible;
 mod config;
 mod context;
+mod explain;
 pub mod finger;
+mod grid;
+mod index;
 mod merge;
 mod path;
+mod plan;
 mod push;
 mod reconfigure;
+mod search;
 pub mod slice;
 
+pub use admissible::{CandidatePush, PushAdmissibility};
 pub use config::PlannerConfig;
 pub use context::PlanningContext;
-pub use path::in_hand_path;
+pub use explain::{CandidateMotion, Explanation, RejectedCandidate, Rejection, Rule, RuleCounts, SearchKind};
+pub use plan::{in_hand_path, IndexCounters, Planner};
 pub use push::PushPoint;
 
 use crate::cloud::PointCloud;
-use crate::geometry::{ObjectGrasp, PlanarGrasp, SlidingPlane};
+use crate::geometry::{ObjectGrasp, PlanarGrasp, SlidingPlane, Tolerance};
 use crate::{Error, Result};
 use nalgebra::{Point3, Vector2, Vector3};
 
@@ -63,8 +76,8 @@ pub struct Goal {
     pub angle: f64,
 }
 
-/// One planning task.
-#[derive(Debug, Clone, Copy)]
+/// One planning task on a cloud, planned by [`in_hand_path`] (a planner that keeps nothing).
+#[derive(Clone, Copy)]
 pub struct PlanRequest<'a> {
     /// P, in the object frame.
     pub cloud: &'a PointCloud,
@@ -74,15 +87,57 @@ pub struct PlanRequest<'a> {
     pub initial: ObjectGrasp,
     /// cd.
     pub goal: Goal,
-    /// Push points (object frame) not to plan within [`AVOID_RADIUS`] of: points the pusher could
-    /// not reach when the loop tried them.
-    pub avoid: &'a [Point3<f64>],
+    /// The caller's say on each push (the pushing arm's reach); `None` admits every push.
+    pub admissibility: Option<&'a dyn PushAdmissibility>,
 }
 
-/// Radius around an avoided push point in which no push is planned, metres.
-pub const AVOID_RADIUS: f64 = 0.03;
+impl std::fmt::Debug for PlanRequest<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlanRequest")
+            .field("points", &self.cloud.len())
+            .field("coverage", &self.coverage)
+            .field("initial", &self.initial)
+            .field("goal", &self.goal)
+            .finish_non_exhaustive()
+    }
+}
 
-impl PlanRequest<'_> {
+impl<'a> PlanRequest<'a> {
+    /// The task part of the request.
+    pub fn task(&self) -> PlanTask<'a> {
+        PlanTask { initial: self.initial, goal: self.goal, tolerance: None, pusher_side: None, admissibility: self.admissibility }
+    }
+}
+
+/// One planning task for a [`Planner`] (which holds the cloud).
+#[derive(Clone, Copy)]
+pub struct PlanTask<'a> {
+    /// c0, with p̃0 and z̃ in the object frame.
+    pub initial: ObjectGrasp,
+    /// cd.
+    pub goal: Goal,
+    /// The reached test the plan must pass; `None`: δ and r_Δ / 2 of the configuration. The loop
+    /// passes its own, reduced by the estimate's uncertainty, so that a plan ends where the loop
+    /// will call the grasp reached.
+    pub tolerance: Option<Tolerance>,
+    /// Unit vector in the object frame towards the pushing arm (overrides the configuration's).
+    pub pusher_side: Option<[f64; 3]>,
+    /// The caller's say on each push; `None` admits every push.
+    pub admissibility: Option<&'a dyn PushAdmissibility>,
+}
+
+impl std::fmt::Debug for PlanTask<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlanTask")
+            .field("initial", &self.initial)
+            .field("goal", &self.goal)
+            .field("tolerance", &self.tolerance)
+            .field("admissibility", &self.admissibility.is_some())
+            .finish_non_exhaustive()
+    }
+}
+
+impl PlanTask<'_> {
     fn validate(&self) -> Result<()> {
         if !self.initial.angle.is_finite() {
             return Err(Error::InvalidGrasp("the initial angle is not finite".into()));
@@ -93,6 +148,11 @@ impl PlanRequest<'_> {
         };
         if !finite || !self.goal.angle.is_finite() {
             return Err(Error::InvalidGoal("the desired contact or angle is not finite".into()));
+        }
+        if let Some(t) = self.tolerance {
+            if !(t.position.is_finite() && t.position >= 0.0 && t.angle.is_finite() && t.angle >= 0.0) {
+                return Err(Error::InvalidConfig(format!("the plan's tolerance {t:?} must be finite and ≥ 0")));
+            }
         }
         Ok(())
     }
@@ -146,6 +206,18 @@ pub struct Plan {
     pub pushes: Vec<Push>,
     /// The grasp the plan ends at.
     pub final_grasp: PlanarGrasp,
-    /// Iterations of Algorithm 3's loop.
+    /// Iterations of Algorithm 3's loop, or configurations the lattice search kept.
     pub iterations: usize,
+    /// Which search produced the plan.
+    pub search: SearchKind,
+}
+
+/// The sequences T, R, P_ct, P_cr as a search builds them (R has one more entry than T).
+#[derive(Debug, Clone, Default)]
+struct Sequences {
+    translations: Vec<Vector2<f64>>,
+    rotations: Vec<f64>,
+    translation_pushes: Vec<PushPoint>,
+    rotation_pushes: Vec<Option<PushPoint>>,
+    iterations: usize,
 }

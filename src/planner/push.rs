@@ -3,10 +3,15 @@
 //! A motion direction d of the fingertip is obtained by pushing the object along −d at a border
 //! point whose outward normal n satisfies n·d > 0 and |n⊥·d| / (‖n⊥‖‖d‖) ≤ η. The normal comes
 //! from the opposite surface when the cloud shows one (points with in-plane normals), otherwise
-//! from the visible border of the footprint. Push points near the grasping gripper are invalid.
+//! from the visible border of the footprint. Push points near the grasping gripper are invalid,
+//! the pusher must be able to come in, and the caller's predicate (the pushing arm's reach) has
+//! the last word. Every refusal names its rule ([`Rule`]).
 
+use super::admissible::CandidatePush;
 use super::context::PlanningContext;
-use crate::geometry::{cross2, unit_at, PlanarGrasp};
+use super::explain::{Rejection, Rule};
+use super::PushMotion;
+use crate::geometry::{angle_between, cross2, unit_at, PlanarGrasp};
 use nalgebra::{Point3, Rotation2, Vector2};
 use serde::Serialize;
 
@@ -24,17 +29,20 @@ pub struct PushPoint {
     pub normal_plane: Vector2<f64>,
 }
 
-/// The largest angle between a candidate direction and the direction to the goal, radians.
-const MAX_TURN_FROM_GOAL: f64 = std::f64::consts::FRAC_PI_2 + 1e-9;
+/// The rotational push points at one configuration for one sense of rotation, best first, and
+/// the rejection of the candidate that came closest when there are none.
+#[derive(Debug, Clone)]
+pub(super) struct RotationPushPoints {
+    pub points: Vec<PushPoint>,
+    pub closest: Rejection,
+    /// The turn the search would go on from when none of `points` is admitted.
+    pub next_turn: Option<i32>,
+}
 
 /// How far outside the push point the pusher's approach must be free of the object, metres.
 const APPROACH_LENGTH: f64 = 0.02;
 
 impl PlanningContext<'_> {
-    fn surface_at(&self, at: &Vector2<f64>) -> Option<(Vector2<f64>, f64)> {
-        self.map.surface_at(self.cloud, &self.plane, at, self.normal_radius)
-    }
-
     /// |n⊥·d| / (‖n⊥‖‖d‖) for unit n and d: the sine of the angle between them.
     fn misalignment(n: &Vector2<f64>, d: &Vector2<f64>) -> f64 {
         cross2(n, d).abs()
@@ -54,84 +62,155 @@ impl PlanningContext<'_> {
 
     /// Whether the pusher can come to `point` along `motion` without touching the object first.
     fn approach_free(&self, point: &Vector2<f64>, motion: &Vector2<f64>) -> bool {
-        let step = self.map.cell_size();
+        let step = self.slice.cell_size();
         let steps = (APPROACH_LENGTH / step).ceil() as usize;
-        (2..=steps.max(2)).all(|k| !self.map.in_footprint(&(point - motion * (k as f64 * step))))
+        (2..=steps.max(2)).all(|k| !self.slice.in_footprint(&(point - motion * (k as f64 * step))))
+    }
+
+    /// The caller's predicate on a push.
+    fn admit(&self, grasp: &PlanarGrasp, point: &PushPoint, motion: PushMotion) -> Result<(), Rejection> {
+        let Some(predicate) = self.admissibility else { return Ok(()) };
+        let candidate = CandidatePush { plane: &self.plane, before: *grasp, point, motion };
+        predicate.check(&candidate).map_err(|why| Rejection { rule: Rule::Unreachable, detail: Some(why) })
     }
 
     /// The translational push point for fingertip direction `d` (unit) at `grasp` (section
     /// III-E-1): where the ray from the contact along d leaves the border, if the normal there
-    /// admits d within η, the point is clear of the gripper, and the pusher can get to it.
-    pub fn translation_push(&self, grasp: &PlanarGrasp, d: &Vector2<f64>) -> Option<PushPoint> {
-        let exit = self.map.footprint_exit(&grasp.contact, d)?;
-        let (n, height) = self.surface_at(&exit)?;
-        if n.dot(d) <= 0.0 || Self::misalignment(&n, d) > self.config.eta {
-            return None;
+    /// admits d within η, the point is clear of the gripper, the pusher can get to it, and the
+    /// caller admits a push of t_Δ from there.
+    pub fn translation_push(&self, grasp: &PlanarGrasp, d: &Vector2<f64>) -> Result<PushPoint, Rejection> {
+        let exit = self.slice.footprint_exit(&grasp.contact, d).ok_or(Rule::NoBorder)?;
+        let (n, height) = self.slice.surface_at(&exit).ok_or(Rule::NoBorder)?;
+        if n.dot(d) <= 0.0 {
+            return Err(Rule::NormalAway.into());
         }
-        if !self.clear_of_gripper(grasp, &exit) || !self.approach_free(&exit, &-d) || !self.allowed(&exit) {
-            return None;
+        if Self::misalignment(&n, d) > self.config.eta {
+            return Err(Rule::Eta.into());
         }
-        Some(PushPoint {
+        if !self.clear_of_gripper(grasp, &exit) {
+            return Err(Rule::NearGripper.into());
+        }
+        if !self.approach_free(&exit, &-d) {
+            return Err(Rule::ApproachBlocked.into());
+        }
+        let point = PushPoint {
             point_plane: exit,
             point_object: self.plane.to_object(&exit, height),
             direction_plane: -d,
             normal_plane: n,
-        })
+        };
+        self.admit(grasp, &point, PushMotion::Translation(d * self.config.t_delta))?;
+        Ok(point)
     }
 
     /// The rotational push point for a finger rotation `rotation` at `grasp` (section III-E-2,
-    /// Fig. 4). The finger divides the object into a left and a right side; the object must turn
-    /// by −rotation, so the push runs along the finger direction on one side and against it on
-    /// the other. Candidates start along the finger direction and turn away in steps of r_Δ
-    /// while none is valid; among valid ones the side facing the pushing arm is preferred, then
-    /// the point furthest from the contact. The normal must admit the push within η_rotation.
-    pub fn rotation_push(&self, grasp: &PlanarGrasp, rotation: f64) -> Option<PushPoint> {
+    /// Fig. 4): the best of [`PlanningContext::rotation_push_points`] the caller admits.
+    pub fn rotation_push(&self, grasp: &PlanarGrasp, rotation: f64) -> Result<PushPoint, Rejection> {
+        self.admitted_rotation_push(grasp, rotation, &self.rotation_push_points(grasp, rotation.signum(), 0))
+    }
+
+    /// The first of `points` (best first) the caller admits for the rotation.
+    pub(super) fn admitted_rotation_push(
+        &self,
+        grasp: &PlanarGrasp,
+        rotation: f64,
+        points: &RotationPushPoints,
+    ) -> Result<PushPoint, Rejection> {
         if rotation == 0.0 {
-            return None;
+            return Err(Rule::NoBorder.into());
         }
+        let mut closest = points.closest.clone();
+        for point in &points.points {
+            match self.admit(grasp, point, PushMotion::Rotation(rotation)) {
+                Ok(()) => return Ok(*point),
+                Err(rejection) => closest = rejection,
+            }
+        }
+        // None admitted: the candidates turned further.
+        match points.next_turn {
+            Some(turn) => match self.admitted_rotation_push(grasp, rotation, &self.rotation_push_points(grasp, rotation.signum(), turn)) {
+                Ok(point) => Ok(point),
+                Err(further) if further.rule.stage() >= closest.rule.stage() => Err(further),
+                Err(_) => Err(closest),
+            },
+            None => Err(closest),
+        }
+    }
+
+    /// The geometrically valid rotational push points for a rotation of sign `sign` at `grasp`,
+    /// best first (section III-E-2, Fig. 4). The finger divides the object into a left and a
+    /// right side; the object must turn by −rotation, so the push runs along the finger direction
+    /// on one side and against it on the other. Candidates start along the finger direction and
+    /// turn away in steps of r_Δ, round the whole circle, while none is valid; among valid ones
+    /// the side facing the pushing arm is preferred, then the point furthest from the contact.
+    /// The normal must admit the push within η_rotation. The search starts at turn `first_turn`
+    /// and stops at the first turn with valid points.
+    pub(super) fn rotation_push_points(&self, grasp: &PlanarGrasp, sign: f64, first_turn: i32) -> RotationPushPoints {
         let f = grasp.finger_direction();
-        let object_turn = -rotation.signum();
+        let object_turn = -sign;
         let pusher = self.pusher_side_plane;
-        let max_turns = ((std::f64::consts::FRAC_PI_2 - 1e-3) / self.config.r_delta).floor() as i32;
-        for j in 0..=max_turns {
-            let mut best: Option<((bool, f64), PushPoint)> = None;
+        let max_turns = ((std::f64::consts::PI - 1e-3) / self.config.r_delta).floor() as i32;
+        let mut closest = Rejection::by(Rule::NoBorder);
+        let mut note = |rule: Rule| {
+            if rule.stage() >= closest.rule.stage() {
+                closest = rule.into();
+            }
+        };
+        for j in first_turn..=max_turns {
+            let mut valid: Vec<((bool, f64), PushPoint)> = Vec::new();
             for side in [1.0, -1.0] {
-                let base = f * (rotation.signum() * side);
+                let base = f * (sign * side);
                 let turns: &[i32] = if j == 0 { &[0] } else { &[1, -1] };
                 for &turn in turns {
                     let u = Rotation2::new(turn as f64 * j as f64 * self.config.r_delta) * base;
                     for border in &self.border {
                         let (q, n) = (&border.point, &border.normal);
                         let rel = q - grasp.contact;
-                        let valid = cross2(&f, &rel) * side > 0.0
-                            && cross2(&rel, &u) * object_turn > 0.0
-                            && n.dot(&u) < 0.0
-                            && Self::misalignment(n, &u) <= self.config.eta_rotation
-                            && self.clear_of_gripper(grasp, q)
-                            && self.allowed(q)
-                            && self.approach_free(q, &u);
-                        if !valid {
+                        if cross2(&f, &rel) * side <= 0.0 || cross2(&rel, &u) * object_turn <= 0.0 {
+                            continue;
+                        }
+                        let rule = if n.dot(&u) >= 0.0 {
+                            Some(Rule::NormalAway)
+                        } else if Self::misalignment(n, &u) > self.config.eta_rotation {
+                            Some(Rule::Eta)
+                        } else if !self.clear_of_gripper(grasp, q) {
+                            Some(Rule::NearGripper)
+                        } else {
+                            None
+                        };
+                        if let Some(rule) = rule {
+                            note(rule);
                             continue;
                         }
                         let faces_pusher = pusher.is_some_and(|p| n.dot(&p) > 0.0);
-                        let score = (faces_pusher, rel.norm());
-                        if best.as_ref().is_none_or(|(s, _)| score > *s) {
-                            let point = PushPoint {
-                                point_plane: *q,
-                                point_object: self.plane.to_object(q, border.height),
-                                direction_plane: u,
-                                normal_plane: *n,
-                            };
-                            best = Some((score, point));
-                        }
+                        let point = PushPoint {
+                            point_plane: *q,
+                            point_object: self.plane.to_object(q, border.height),
+                            direction_plane: u,
+                            normal_plane: *n,
+                        };
+                        valid.push(((faces_pusher, rel.norm()), point));
                     }
                 }
             }
-            if let Some((_, point)) = best {
-                return Some(point);
+            // Best first; a stable sort keeps the first of equal scores.
+            valid.sort_by(|a, b| b.0.0.cmp(&a.0.0).then(b.0.1.total_cmp(&a.0.1)));
+            let points: Vec<PushPoint> = valid
+                .into_iter()
+                .map(|(_, point)| point)
+                .filter(|point| {
+                    let free = self.approach_free(&point.point_plane, &point.direction_plane);
+                    if !free {
+                        note(Rule::ApproachBlocked);
+                    }
+                    free
+                })
+                .collect();
+            if !points.is_empty() {
+                return RotationPushPoints { points, closest, next_turn: (j < max_turns).then_some(j + 1) };
             }
         }
-        None
+        RotationPushPoints { points: Vec::new(), closest, next_turn: None }
     }
 
     /// The feasible translation closest to `towards` (Algorithm 3, line 14): the first candidate
@@ -143,51 +222,43 @@ impl PlanningContext<'_> {
         let (d, push) = self
             .candidate_directions(&grasp.contact, towards)
             .into_iter()
-            .find_map(|d| self.translation_push(grasp, &d).map(|p| (d, p)))?;
-        if crate::geometry::angle_between(&d, towards) < 1e-9 {
+            .find_map(|d| self.translation_push(grasp, &d).ok().map(|p| (d, p)))?;
+        if angle_between(&d, towards) < 1e-9 {
             return Some((d, push));
         }
         let normal = push.normal_plane;
         match self.translation_push(grasp, &normal) {
-            Some(snapped) if crate::geometry::angle_between(&snapped.normal_plane, &normal) < 1e-3 => {
-                Some((normal, snapped))
-            }
+            Ok(snapped) if angle_between(&snapped.normal_plane, &normal) < 1e-3 => Some((normal, snapped)),
             _ => Some((d, push)),
         }
     }
 
-    /// Candidate fingertip directions at `contact` for the goal direction `towards` (unit):
-    /// `towards` turned in steps of r_Δ, the border normals' directions (so that a push aligned
-    /// with a face is not lost to the discretisation), and the directions towards border points
-    /// that face the contact, nearest to `towards` first. None turns more than 90° from
-    /// `towards`: a step that takes the contact away from the goal is never "as close as
-    /// possible" to it (section III-F), and the greedy path would wander off.
+    /// Candidate fingertip directions at `contact` for the goal direction `towards` (unit), the
+    /// whole circle, nearest to `towards` first (section III-F: "the direction of the translation
+    /// is rotated until it becomes a feasible motion"): `towards` turned in steps of r_Δ, the
+    /// border normals' directions (so that a push aligned with a face is not lost to the
+    /// discretisation), and the directions towards border points whose normal passes (within η)
+    /// through the contact (on curved borders these are the only feasible pushes, and they are
+    /// narrow).
     pub fn candidate_directions(&self, contact: &Vector2<f64>, towards: &Vector2<f64>) -> Vec<Vector2<f64>> {
-        let steps = (MAX_TURN_FROM_GOAL / self.config.r_delta).floor() as i32;
+        let steps = (std::f64::consts::PI / self.config.r_delta).floor() as i32;
         let mut candidates: Vec<(f64, Vector2<f64>)> = (-steps..=steps)
             .map(|k| {
                 let angle = k as f64 * self.config.r_delta;
                 (angle.abs(), Rotation2::new(angle) * towards)
             })
             .collect();
-        candidates.extend(
-            self.normal_directions
-                .iter()
-                .map(|&a| {
-                    let n = unit_at(a);
-                    (crate::geometry::angle_between(&n, towards), n)
-                })
-                .filter(|(angle, _)| *angle <= MAX_TURN_FROM_GOAL),
-        );
-        // The directions towards border points whose normal passes (within η) through the
-        // contact: on curved borders these are the only feasible pushes, and they are narrow.
+        candidates.extend(self.normal_directions.iter().map(|&a| {
+            let n = unit_at(a);
+            (angle_between(&n, towards), n)
+        }));
         candidates.extend(self.border.iter().filter_map(|b| {
             let d = (b.point - contact).try_normalize(1e-9)?;
             let facing = b.normal.dot(&d) > 0.0 && Self::misalignment(&b.normal, &d) <= self.config.eta;
-            let angle = crate::geometry::angle_between(&d, towards);
-            (facing && angle <= MAX_TURN_FROM_GOAL).then_some((angle, d))
+            facing.then(|| (angle_between(&d, towards), d))
         }));
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(cross2(&a.1, towards).total_cmp(&cross2(&b.1, towards))));
+        candidates.dedup_by(|a, b| angle_between(&a.1, &b.1) < 1e-12);
         candidates.into_iter().map(|(_, d)| d).collect()
     }
 }

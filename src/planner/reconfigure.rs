@@ -34,8 +34,8 @@ impl PlanningContext<'_> {
         let start = PlanarGrasp::new(*contact, angle);
         let mut rotation = full;
         while rotation * full.signum() > 1e-12 {
-            if !self.finger.sweep_collides(&self.map, &start, rotation) {
-                if let Some(push) = self.rotation_push(&start, rotation) {
+            if !self.finger.sweep_collides(&self.slice, &start, rotation) {
+                if let Ok(push) = self.rotation_push(&start, rotation) {
                     return (rotation, Some(push));
                 }
             }
@@ -67,15 +67,13 @@ impl PlanningContext<'_> {
         let start = PlanarGrasp::new(*p1, angle);
         for (_, _, r) in candidates {
             let new_angle = angle + r;
-            if self.finger.sweep_collides(&self.map, &start, r)
-                || self.body_collides_along(p1, p2, new_angle)
-            {
+            if self.finger.sweep_collides(&self.slice, &start, r) || self.body_collides_along(p1, p2, new_angle) {
                 continue;
             }
             if r == 0.0 {
                 return Some((0.0, None));
             }
-            if let Some(push) = self.rotation_push(&start, r) {
+            if let Ok(push) = self.rotation_push(&start, r) {
                 return Some((r, Some(push)));
             }
         }
@@ -96,10 +94,8 @@ impl PlanningContext<'_> {
         self.candidate_directions(contact, towards).into_iter().find_map(|d| {
             let step = self.step_length(&d, towards, remaining);
             let next = contact + d * step;
-            if !self.segment_admissible(contact, &next, angle) {
-                return None;
-            }
-            self.translation_push(&grasp, &d).map(|push| (d * step, push))
+            self.segment_admissible(contact, &next, angle).ok()?;
+            self.translation_push(&grasp, &d).ok().map(|push| (d * step, push))
         })
     }
 
@@ -116,13 +112,13 @@ impl PlanningContext<'_> {
     /// Algorithm 2. `angle_before` is α_c (the angle on arrival at `p1`, before the last
     /// rotation), `angle` is α (after it), `p2 = p1 + t_Δ d` the inadmissible next point.
     /// When the fingertip is fine at p2 but the finger body collides there, a different rotation
-    /// at p1 is tried first (lines 1-4); otherwise, or when that fails, another direction whose
-    /// step is admissible (lines 6-10).
+    /// at p1 is tried first (lines 1-4), with the push re-checked at the new angle (its clearance
+    /// from the gripper and the caller's predicate depend on it); otherwise, or when that fails,
+    /// another direction whose step is admissible (lines 6-10).
     pub(super) fn find_admissible_reconfiguration(
         &self,
         p1: &Vector2<f64>,
         p2: &Vector2<f64>,
-        push: &PushPoint,
         angle_before: f64,
         angle: f64,
         goal_angle: f64,
@@ -135,10 +131,7 @@ impl PlanningContext<'_> {
                 let new_angle = angle_before + rotation.0;
                 let grasp = PlanarGrasp::new(*p1, new_angle);
                 let direction = (p2 - p1).normalize();
-                // The push point must still be clear of the gripper at the new angle.
-                if let Some(translation_push) = self.translation_push(&grasp, &direction).or(
-                    self.clear_of_gripper(&grasp, &push.point_plane).then_some(*push),
-                ) {
+                if let Ok(translation_push) = self.translation_push(&grasp, &direction) {
                     return Some(Reconfiguration {
                         replaced_rotation: Some(rotation),
                         translation: p2 - p1,

@@ -19,6 +19,7 @@ mod events;
 mod mcap_reader;
 mod mcap_scan;
 mod mcap_writer;
+mod plan_rrd;
 mod rerun_layout;
 mod rerun_recorder;
 mod rerun_scene;
@@ -39,6 +40,7 @@ pub use rrd_reader::read_rrd_recording;
 pub use mcap_writer::{
     frames, topics, McapRecorder, CHUNK_TARGET_BYTES, FINGER_JOINT_NAMES, RECORDED_DEPTH_SCALE, SESSION_METADATA,
 };
+pub use plan_rrd::write_plan_rrd;
 
 use crate::cloud::PointCloud;
 use crate::geometry::Pose;

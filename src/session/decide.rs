@@ -4,40 +4,37 @@
 
 use super::task::{predicted_object_in_fingertip, Task};
 use super::SessionConfig;
-use crate::cloud::PointCloud;
 use crate::control::{DualArmModel, JointVector, RobotConfig};
 use crate::geometry::Pose;
-use crate::planner::{in_hand_path, Coverage, Goal, GoalContact, Plan, PlanRequest, Push, PushMotion};
+use super::reach::ArmReach;
+use crate::planner::{Goal, GoalContact, Plan, PlanTask, Planner, Push, PushMotion};
 use crate::record::Verdict;
 use crate::{Error, Infeasible, Result};
 use nalgebra::{Point3, Vector2};
 
-/// Algorithm 3 from the grasp `object_in_fingertip` to the task's goal on `cloud`, with the
-/// loop's planner settings ([`loop_planner`]) and the pushing arm's side.
+/// Plans from the grasp `object_in_fingertip` to the task's goal with the session's planner
+/// (the loop's settings, [`loop_planner`]), the pushing arm's side, and its reach as the
+/// planner's admissibility predicate.
 pub(super) fn replan(
     task: &Task,
-    config: &SessionConfig,
-    (cloud, coverage): (&PointCloud, Coverage),
+    planner: &mut Planner,
     object_in_fingertip: &Pose,
-    avoid: &[Point3<f64>],
+    reach: &ArmReach<'_>,
     pusher_side: Option<[f64; 3]>,
 ) -> Result<std::result::Result<Plan, Verdict>> {
     let (initial, goal_angle) = task.replan_grasps(object_in_fingertip)?;
-    let request = PlanRequest {
-        cloud,
-        coverage,
+    let plan_task = PlanTask {
         initial,
         goal: Goal { contact: GoalContact::Contact(task.goal_contact_object), angle: goal_angle },
-        avoid,
+        tolerance: None,
+        pusher_side,
+        admissibility: Some(reach),
     };
-    let mut planner = loop_planner(config, &task.planner);
-    if planner.pusher_side.is_none() {
-        planner.pusher_side = pusher_side;
-    }
-    let planned = in_hand_path(&request, &planner);
+    let points = planner.cloud().len();
+    let planned = planner.plan(&plan_task);
     match &planned {
-        Ok(plan) => tracing::info!(pushes = plan.pushes.len(), points = cloud.len(), "planned"),
-        Err(e) => tracing::info!(points = cloud.len(), "no plan: {e}"),
+        Ok(plan) => tracing::info!(pushes = plan.pushes.len(), points, search = plan.search.name(), "planned"),
+        Err(e) => tracing::info!(points, "no plan: {e}"),
     }
     match planned {
         Ok(plan) => Ok(Ok(plan)),

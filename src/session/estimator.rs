@@ -139,6 +139,16 @@ impl GraspEstimator {
         self.model.to_cloud()
     }
 
+    /// The fused model's sample spacing (its voxel size), metres.
+    pub fn model_spacing(&self) -> f64 {
+        self.config.fusion.voxel_m
+    }
+
+    /// What the fused model gained since the last call (for the planner's index).
+    pub fn take_model_delta(&mut self) -> crate::cloud::CloudDelta {
+        self.model.take_delta()
+    }
+
     /// The object points of one frame, in the world frame (filtered, back-projected, segmented),
     /// with normals estimated on the object's points only (after segmentation: the table and
     /// the wall are most of a frame, and their normals are never used).

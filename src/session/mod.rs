@@ -15,12 +15,16 @@
 //! 3. **estimate** c = <p, α> in the task's sliding plane, with its uncertainty;
 //! 4. **stop** when the reached test passes with the uncertainty taken off the tolerances (so a
 //!    stop means the true grasp is there), or at `max_pushes`;
-//! 5. **re-plan** with Algorithm 3 from the estimate on the fused model; a regrasp verdict stops;
-//! 6. **push**: the first push of the new plan through the push primitive (IV-B, ECTS eq. 5); an
-//!    unreachable push point is avoided in a new plan (the next candidate).
+//! 5. **re-plan** from the estimate with the session's planner (kept between cycles: its index is
+//!    built once, and updated as views are fused); a regrasp verdict stops;
+//! 6. **push**: the first push of the new plan through the push primitive (IV-B, ECTS eq. 5).
+//!    The planner only admits pushes the pushing arm reaches ([`ArmReach`]: IK of the approach
+//!    and end poses); a push the primitive still finds unreachable is avoided in a new plan.
 
 mod decide;
 mod estimator;
+mod planning;
+mod reach;
 mod recorded_arms;
 mod replay;
 mod robot_bodies;
@@ -32,6 +36,7 @@ mod task;
 pub use decide::loop_planner;
 pub use estimator::{Estimate, GraspEstimator, Observation, PerceptionConfig, PlanOn, RobotView};
 pub use replay::{replay, ReplayReport, ReplayedStep};
+pub use reach::{ArmReach, AVOID_RADIUS};
 pub use robot_bodies::gripper_bodies;
 pub use run::{run_session, SessionParts};
 pub use simulated::{run_simulated, simulated_lab, SimArms, SimCamera, SimTruth, SimulatedRun};

@@ -7,10 +7,11 @@ use super::decide;
 use super::estimator::{GraspEstimator, Observation, RobotView};
 use super::robot_bodies::gripper_bodies;
 use super::task::Task;
+use super::planning::LoopPlanning;
+use super::reach::ArmReach;
 use super::{PlanningModel, SessionConfig};
 use crate::control::{DualArmModel, JointVector};
 use crate::geometry::wrap_angle;
-use crate::planner::Coverage;
 use crate::record::{Recorder, Recording, RobotState, StepRecord};
 use crate::scenario::Scenario;
 use crate::{Error, Result};
@@ -65,6 +66,7 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
     let robot = &scenario.robot;
     let model = DualArmModel::yumi();
     let mut estimator = GraspEstimator::new(config.perception.clone(), task.plane)?;
+    let mut planning = LoopPlanning::new(&config, &task.planner);
     recorder.start(info)?;
     let mut expected = task.initial_object_in_fingertip;
     let mut guesses = vec![expected];
@@ -83,22 +85,17 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
             let Observation::Estimated(estimate) = estimator.observe(&frame.frame, &view, &expected, &guesses)? else {
                 continue;
             };
+            planning.observed(&mut estimator)?;
             if let Some(cloud) = estimator.model_cloud() {
                 recorder.object_model(record.step, record.time, &cloud, &estimate.object_in_world)?;
             }
             let object_in_fingertip = estimate.grasp.object_in_fingertip;
             let mut replayed = compare(record, &estimate.grasp.grasp);
             if let Some(recorded_plan) = &record.plan {
-                let cloud = match &config.planning_model {
-                    PlanningModel::Known(cloud) => (cloud.as_ref().clone(), Coverage::Full),
-                    PlanningModel::Perceived => (
-                        estimator.model_cloud().ok_or_else(|| Error::InvalidCloud("no object model".into()))?,
-                        Coverage::Partial,
-                    ),
-                };
                 let avoid: Vec<Point3<f64>> = record.avoided.iter().map(|p| Point3::from(*p)).collect();
                 let side = decide::pusher_side_object(&model, robot, &joints, fingers, &object_in_fingertip);
-                if let Ok(plan) = decide::replan(&task, &config, (&cloud.0, cloud.1), &object_in_fingertip, &avoid, side)? {
+                let reach = ArmReach::new(&model, robot, &joints, fingers, &avoid);
+                if let Ok(plan) = decide::replan(&task, planning.planner()?, &object_in_fingertip, &reach, side)? {
                     replayed.pushes_planned = plan.pushes.len();
                     replayed.plan_matches = plan.pushes.len() == recorded_plan.pushes.len();
                     if record.push.as_ref().is_some_and(|p| p.executed) && !plan.pushes.is_empty() {

@@ -8,12 +8,14 @@ use super::source::{DepthSource, GroundTruth};
 use super::decide;
 use super::recorded_arms::{robot_state, RecordedArms};
 use super::task::{predicted_object_in_fingertip, Task};
-use super::{PlanningModel, SessionConfig};
+use super::planning::LoopPlanning;
+use super::reach::ArmReach;
+use super::SessionConfig;
 use crate::control::{
     execute_push, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
 };
 use crate::geometry::{PlanarGrasp, Pose};
-use crate::planner::{Coverage, Plan, Push, PushMotion};
+use crate::planner::{Plan, Push, PushMotion};
 use crate::record::{
     EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder,
     SessionInfo, SessionOutcome, StepRecord, Verdict,
@@ -61,6 +63,7 @@ pub fn run_session(
         truth,
         recorder: &mut *recorder,
         estimator,
+        planning: LoopPlanning::new(config, &task.planner),
         clock: 0.0,
         step: 0,
         pushes: 0,
@@ -90,6 +93,7 @@ struct Session<'a> {
     truth: Option<&'a dyn GroundTruth>,
     recorder: &'a mut dyn Recorder,
     estimator: GraspEstimator,
+    planning: LoopPlanning,
     clock: f64,
     step: usize,
     pushes: usize,
@@ -241,6 +245,7 @@ impl Session<'_> {
             self.recorder.depth_frame(self.step, &frame)?;
             match self.estimator.observe(&frame, &view, expected, guesses)? {
                 Observation::Estimated(estimate) => {
+                    self.planning.observed(&mut self.estimator)?;
                     if let Some(model) = self.estimator.model_cloud() {
                         self.recorder.object_model(self.step, self.clock, &model, &estimate.object_in_world)?;
                     }
@@ -275,17 +280,11 @@ impl Session<'_> {
 
     /// Algorithm 3 from the grasp `object_in_fingertip` on the planning model.
     fn plan(&mut self, object_in_fingertip: &Pose, avoid: &[Point3<f64>]) -> Result<std::result::Result<Plan, Verdict>> {
-        let (cloud, coverage) = match &self.config.planning_model {
-            PlanningModel::Known(cloud) => (cloud.as_ref().clone(), Coverage::Full),
-            PlanningModel::Perceived => (
-                self.estimator.model_cloud().ok_or_else(|| Error::InvalidCloud("no object model yet".into()))?,
-                Coverage::Partial,
-            ),
-        };
         self.plans += 1;
         let (joints, fingers) = self.joint_state();
         let side = decide::pusher_side_object(&self.model, self.robot_config, &joints, fingers, object_in_fingertip);
-        decide::replan(self.task, self.config, (&cloud, coverage), object_in_fingertip, avoid, side)
+        let reach = ArmReach::new(&self.model, self.robot_config, &joints, fingers, avoid);
+        decide::replan(self.task, self.planning.planner()?, object_in_fingertip, &reach, side)
     }
 
     fn joint_state(&self) -> (crate::control::JointVector, [f64; 2]) {

@@ -8,6 +8,9 @@ use crate::scenario::Scenario;
 use crate::Result;
 use nalgebra::{Point3, Translation3, UnitQuaternion, Vector2, Vector3};
 
+/// The largest tilt of an estimated closing axis from the task's that re-plans ignore, radians.
+pub(super) const AXIS_NOISE_RAD: f64 = 0.035;
+
 /// c0 and cd of a scenario, fixed for the whole session.
 #[derive(Debug, Clone)]
 pub struct Task {
@@ -62,11 +65,16 @@ impl Task {
 
     /// The planner's c0 and α_d for a re-plan from the grasp `object_in_fingertip`: the contact
     /// and closing axis it implies in the object frame, and the angles expressed in the sliding
-    /// plane at that contact (whose axes follow the possibly re-estimated closing axis).
+    /// plane at that contact. The grasp moves in SE(2) about the closing axis (section III-B):
+    /// an estimated axis within [`AXIS_NOISE_RAD`] of the task's is registration noise, and the
+    /// task's axis is kept (so the planner keeps its index); a larger tilt is planned as
+    /// estimated.
     pub fn replan_grasps(&self, object_in_fingertip: &Pose) -> Result<(ObjectGrasp, f64)> {
         let fingertip_in_object = object_in_fingertip.inverse();
         let contact = fingertip_in_object * Point3::origin();
-        let closing_axis = fingertip_in_object.rotation * Vector3::z();
+        let estimated_axis = fingertip_in_object.rotation * Vector3::z();
+        let task_axis = self.plane.normal();
+        let closing_axis = if estimated_axis.angle(&task_axis) <= AXIS_NOISE_RAD { task_axis } else { estimated_axis };
         let plane = SlidingPlane::new(contact, &closing_axis)?;
         let finger = plane.project_direction(&(fingertip_in_object.rotation * Vector3::x()));
         let goal_finger = plane.project_direction(&self.plane.direction_to_object(&unit_at(self.goal.angle)));

@@ -17,7 +17,7 @@ fn drawn_tasks_are_plannable_varied_and_repeatable() {
             coverage: plug_box.object.coverage,
             initial: task.grasp,
             goal: Goal { contact: GoalContact::Offset(task.goal_offset), angle: task.goal_angle },
-            avoid: &[],
+            admissibility: None,
         };
         assert!(in_hand_path(&request, &plug_box.planner).is_ok(), "task {} plans", task.index);
         // The contact is on the box's top face (z = 12.5 mm), where the finger closes from.

@@ -105,7 +105,7 @@ proptest! {
         let initial = ObjectGrasp { contact: Point3::new(contact.0, contact.1, contact.2), closing_axis, angle: angles.0 };
         let goal = Goal { contact: GoalContact::Contact(Point3::new(goal.0, goal.1, goal.2)), angle: angles.1 };
         let coverage = if partial { Coverage::Partial } else { Coverage::Full };
-        let request = PlanRequest { cloud: &cloud, coverage, initial, goal, avoid: &[] };
+        let request = PlanRequest { cloud: &cloud, coverage, initial, goal, admissibility: None };
         let _ = in_hand_path(&request, &PlannerConfig::default());
     }
 }

@@ -1,5 +1,8 @@
 //! The planner of section III, end to end.
 
+mod check;
+mod flat_tools;
+mod oracle;
 mod paper_cases;
 mod properties;
 mod rules;

@@ -2,14 +2,14 @@
 //! each plan, not just that one exists.
 
 use crate::support::scenario;
-use inhand::geometry::{angle_between, SlidingPlane, Tolerance};
-use inhand::planner::{in_hand_path, Plan, PlanRequest, PlanningContext, PushMotion};
+use inhand::geometry::{angle_between, Tolerance};
+use inhand::planner::{in_hand_path, Plan, PlanRequest, Planner, PushMotion};
 use inhand::scenario::Scenario;
 use nalgebra::Vector2;
 
 fn plan(s: &Scenario) -> Plan {
     let cloud = s.object.cloud().unwrap();
-    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, avoid: &[] };
+    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, admissibility: None };
     in_hand_path(&request, &s.planner).unwrap()
 }
 
@@ -43,15 +43,14 @@ fn hammer_needs_a_single_translation_push_at_the_head() {
 #[test]
 fn glue_bottle_needs_two_pushes_because_the_direct_direction_is_infeasible() {
     let s = scenario("paper_glue_bottle");
-    let cloud = s.object.cloud().unwrap();
-    let plane = SlidingPlane::new(s.grasp.contact, &s.grasp.closing_axis).unwrap();
-    let context = PlanningContext::new(&cloud, plane, s.object.coverage, &s.planner);
+    let mut planner = Planner::new(s.object.cloud().unwrap(), s.object.coverage, s.planner.clone()).unwrap();
+    let context = planner.context(&s.grasp.contact, &s.grasp.closing_axis).unwrap();
     let offset = match s.goal.contact {
         inhand::planner::GoalContact::Offset(v) => v,
         _ => unreachable!("the scenario gives an offset"),
     };
     let start = inhand::geometry::PlanarGrasp::new(Vector2::zeros(), s.grasp.angle);
-    assert!(context.translation_push(&start, &offset.normalize()).is_none(), "the direct push must be infeasible");
+    assert!(context.translation_push(&start, &offset.normalize()).is_err(), "the direct push must be infeasible");
 
     let plan = plan(&s);
     assert_eq!(plan.pushes.len(), 2, "{:#?}", plan.pushes);

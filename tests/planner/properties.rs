@@ -1,51 +1,132 @@
-//! Property test: random boxes, contacts, goals and angles never make the planner panic, and
-//! every plan it returns passes the reached test with its own sequences (section III-G):
-//! Σ t^k = p_d − p0 within δ and Σ r^k = α_d − α0 within r_Δ / 2.
+//! Properties of the planner on random boxes, contacts, goals and angles: a planner that keeps
+//! its structures plans exactly as a new one does (or fails with the same explanation), a kept
+//! index updated by a fused view equals one built on the fused model, and every plan passes
+//! the reached test push by push under the rules of III-E and III-F.
 
+use super::check;
 use crate::support::{boxes_cloud, p3};
-use inhand::geometry::{wrap_angle, ObjectGrasp};
-use inhand::planner::{in_hand_path, Coverage, Goal, GoalContact, PlanRequest, PlannerConfig};
-use nalgebra::{Unit, Vector2, Vector3};
+use inhand::cloud::PointCloud;
+use inhand::geometry::{ObjectGrasp, Tolerance};
+use inhand::perception::{FusedModel, FusionConfig};
+use inhand::planner::{Coverage, Goal, GoalContact, Plan, PlanTask, Planner, PlannerConfig};
+use inhand::Result;
+use nalgebra::{Unit, Vector3};
 use proptest::prelude::*;
 
+/// The lattice search bounded, so a property case stays quick in a debug build (the property
+/// holds whatever the bound).
+fn config() -> PlannerConfig {
+    PlannerConfig { max_graph_expansions: 400, ..PlannerConfig::default() }
+}
+
+fn same_outcome(fresh: &Result<Plan>, kept: &Result<Plan>) -> std::result::Result<(), TestCaseError> {
+    match (fresh, kept) {
+        (Ok(a), Ok(b)) => {
+            prop_assert_eq!(a.pushes.len(), b.pushes.len());
+            prop_assert_eq!(a.search, b.search);
+            for (p, q) in a.pushes.iter().zip(&b.pushes) {
+                prop_assert!((p.point.point_object - q.point.point_object).norm() < 1e-9);
+                prop_assert!((p.point.direction_plane - q.point.direction_plane).norm() < 1e-9);
+                prop_assert!((p.before.contact - q.before.contact).norm() < 1e-9);
+                prop_assert!((p.before.angle - q.before.angle).abs() < 1e-9);
+            }
+            prop_assert!((a.final_grasp.contact - b.final_grasp.contact).norm() < 1e-9);
+        }
+        (Err(a), Err(b)) => prop_assert_eq!(a.to_string(), b.to_string()),
+        _ => prop_assert!(false, "fresh {:?} against kept {:?}", fresh.as_ref().map(|p| p.pushes.len()), kept.as_ref().map(|p| p.pushes.len())),
+    }
+    Ok(())
+}
+
+fn check_plan(planner: &mut Planner, task: &PlanTask<'_>, plan: &Plan) {
+    let config = planner.config().clone();
+    let context = planner.context(&task.initial.contact, &task.initial.closing_axis).unwrap();
+    check::assert_obeys_rules(&context, plan, &config, &Tolerance::from_paper(config.delta, config.r_delta));
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 40, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
-    fn plans_on_random_boxes_reach_the_goal_by_their_own_sums(
+    fn a_kept_planner_plans_as_a_new_one_and_its_plans_obey_the_rules(
         half_x in 0.03f64..0.09, half_y in 0.02f64..0.06, half_z in 0.005f64..0.03,
-        contact_u in -0.8f64..0.8, contact_v in -0.8f64..0.8,
-        goal_u in -0.8f64..0.8, goal_v in -0.8f64..0.8,
-        angle0 in -3.1f64..3.1, angle_d in -3.1f64..3.1,
+        block in proptest::option::of((-0.8f64..0.8, -0.8f64..0.8)),
+        grasps in proptest::collection::vec(((-0.8f64..0.8, -0.8f64..0.8, -3.1f64..3.1), (-0.8f64..0.8, -0.8f64..0.8, -3.1f64..3.1)), 3),
         axis_up in proptest::bool::ANY,
         partial in proptest::bool::ANY,
     ) {
-        let full = boxes_cloud(&[([0.0, 0.0, 0.0], [half_x, half_y, half_z])]);
+        let mut boxes = vec![([0.0, 0.0, 0.0], [half_x, half_y, half_z])];
+        if let Some((u, v)) = block {
+            boxes.push(([u * half_x, v * half_y, half_z + 0.01], [0.006, 0.01, 0.01]));
+        }
+        let full = boxes_cloud(&boxes);
         let top = if axis_up { -half_z } else { half_z };
         let cloud = if partial {
             full.filtered(|i, _| full.normals().unwrap()[i].z * top.signum() > 0.9).unwrap()
         } else {
             full
         };
-        let initial = ObjectGrasp {
-            contact: p3(contact_u * half_x, contact_v * half_y, top),
-            closing_axis: Unit::new_normalize(Vector3::new(0.0, 0.0, -top.signum())),
-            angle: angle0,
-        };
-        let goal_object = p3(goal_u * half_x, goal_v * half_y, top);
-        let goal = Goal { contact: GoalContact::Contact(goal_object), angle: angle_d };
         let coverage = if partial { Coverage::Partial } else { Coverage::Full };
-        let config = PlannerConfig::default();
-        let request = PlanRequest { cloud: &cloud, coverage, initial, goal, avoid: &[] };
-        if let Ok(plan) = in_hand_path(&request, &config) {
-            let sum_t: Vector2<f64> = plan.translations.iter().sum();
-            let sum_r: f64 = plan.rotations.iter().sum();
-            let goal_plane = plan.plane.project(&goal_object);
-            prop_assert!((sum_t - goal_plane).norm() <= config.delta + 1e-9, "Σt = {sum_t}, goal {goal_plane}");
-            prop_assert!(wrap_angle(angle0 + sum_r - angle_d).abs() <= config.r_delta / 2.0 + 1e-9);
-            prop_assert!((sum_t - plan.final_grasp.contact).norm() < 1e-9);
-            prop_assert_eq!(plan.rotations.len(), plan.translations.len() + 1);
-            prop_assert!(plan.pushes.len() <= 2 * plan.translations.len() + 1);
+        let mut kept = Planner::new(cloud.clone(), coverage, config()).unwrap();
+        for ((cu, cv, angle0), (gu, gv, angle_d)) in grasps {
+            let initial = ObjectGrasp {
+                contact: p3(cu * half_x, cv * half_y, top),
+                closing_axis: Unit::new_normalize(Vector3::new(0.0, 0.0, -top.signum())),
+                angle: angle0,
+            };
+            let goal = Goal { contact: GoalContact::Contact(p3(gu * half_x, gv * half_y, top)), angle: angle_d };
+            let task = PlanTask { initial, goal, tolerance: None, pusher_side: None, admissibility: None };
+            let fresh = Planner::new(cloud.clone(), coverage, config()).unwrap().plan(&task);
+            let again = kept.plan(&task);
+            same_outcome(&fresh, &again)?;
+            if let Ok(plan) = &again {
+                check_plan(&mut kept, &task, plan);
+            }
         }
+        prop_assert_eq!(kept.counters().builds, 1, "one closing axis, one index");
+    }
+
+    #[test]
+    fn an_index_updated_by_a_view_plans_as_one_built_on_the_fused_model(
+        half_x in 0.04f64..0.09, half_y in 0.025f64..0.06,
+        grasp in (-0.6f64..0.6, -0.6f64..0.6, -3.1f64..3.1),
+        goal in (-0.6f64..0.6, -0.6f64..0.6, -3.1f64..3.1),
+        side in prop_oneof![Just(Vector3::x()), Just(-Vector3::y()), Just(Vector3::new(-0.6, 0.5, 0.0))],
+    ) {
+        let half_z = 0.012;
+        let full = boxes_cloud(&[([0.0, 0.0, 0.0], [half_x, half_y, half_z])]);
+        let view = |towards: Vector3<f64>| -> PointCloud {
+            full.filtered(|i, _| full.normals().unwrap()[i].dot(&towards.normalize()) > 0.3).unwrap()
+        };
+        let mut fused = FusedModel::new(FusionConfig::default()).unwrap();
+        fused.integrate(&view(Vector3::z())).unwrap();
+        let first = fused.to_cloud().unwrap();
+        fused.take_delta();
+        fused.integrate(&view(Vector3::z() + side)).unwrap();
+        let second = fused.to_cloud().unwrap();
+        let delta = fused.take_delta();
+        prop_assert!(!delta.is_empty());
+
+        let initial = ObjectGrasp {
+            contact: p3(grasp.0 * half_x, grasp.1 * half_y, half_z),
+            closing_axis: Unit::new_normalize(-Vector3::z()),
+            angle: grasp.2,
+        };
+        let task = PlanTask {
+            initial,
+            goal: Goal { contact: GoalContact::Contact(p3(goal.0 * half_x, goal.1 * half_y, half_z)), angle: goal.2 },
+            tolerance: None,
+            pusher_side: None,
+            admissibility: None,
+        };
+        let spacing = FusionConfig::default().voxel_m;
+        let mut updated = Planner::with_sample_spacing(first, Coverage::Partial, config(), spacing).unwrap();
+        let _ = updated.plan(&task);
+        updated.update_model(second.clone(), &delta);
+        let again = updated.plan(&task);
+        prop_assert_eq!(updated.counters().builds, 1);
+        prop_assert_eq!(updated.counters().updates, 1);
+        let fresh = Planner::with_sample_spacing(second, Coverage::Partial, config(), spacing).unwrap().plan(&task);
+        same_outcome(&fresh, &again)?;
     }
 }

@@ -2,11 +2,11 @@
 
 use crate::support::{boxes_cloud, p3};
 use inhand::cloud::PointCloud;
-use inhand::geometry::{cross2, unit_at, ObjectGrasp, PlanarGrasp, SlidingPlane};
+use inhand::geometry::{cross2, unit_at, ObjectGrasp, PlanarGrasp, Tolerance};
 use inhand::planner::finger::FingerModel;
-use inhand::planner::slice::{MapSettings, SliceMap};
+use super::check;
 use inhand::planner::{
-    in_hand_path, Coverage, Goal, GoalContact, PlanRequest, PlannerConfig, PlanningContext, PushMotion,
+    in_hand_path, Coverage, Goal, GoalContact, PlanRequest, Planner, PlannerConfig, PushMotion, Rule, SearchKind,
 };
 use inhand::{Error, Infeasible};
 use nalgebra::{Rotation2, Unit, Vector2, Vector3};
@@ -22,7 +22,7 @@ fn top_grasp(x: f64, y: f64, top: f64, angle: f64) -> ObjectGrasp {
 }
 
 fn request(cloud: &PointCloud, coverage: Coverage, initial: ObjectGrasp, goal: Goal) -> PlanRequest<'_> {
-    PlanRequest { cloud, coverage, initial, goal, avoid: &[] }
+    PlanRequest { cloud, coverage, initial, goal, admissibility: None }
 }
 
 fn offset_goal(x: f64, y: f64, angle: f64) -> Goal {
@@ -34,17 +34,18 @@ fn eta_rejects_an_oblique_translation_push() {
     let cloud = plug_box();
     let config = PlannerConfig::default();
     let grasp = top_grasp(0.0, 0.0, 0.0125, -FRAC_PI_2);
-    let plane = SlidingPlane::new(grasp.contact, &grasp.closing_axis).unwrap();
-    let context = PlanningContext::new(&cloud, plane, Coverage::Full, &config);
+    let mut planner = Planner::new(cloud.clone(), Coverage::Full, config.clone()).unwrap();
+    let context = planner.context(&grasp.contact, &grasp.closing_axis).unwrap();
     let start = PlanarGrasp::new(Vector2::zeros(), grasp.angle);
     let turned = |degrees: f64| Rotation2::new(degrees.to_radians()) * Vector2::x();
     // sin 2° = 0.035 ≤ η = 0.06 < sin 5° = 0.087: the +x face admits the first, not the second.
-    assert!(context.translation_push(&start, &turned(0.0)).is_some());
-    assert!(context.translation_push(&start, &turned(2.0)).is_some());
-    assert!(context.translation_push(&start, &turned(5.0)).is_none());
-    assert!(context.translation_push(&start, &turned(-5.0)).is_none());
+    assert!(context.translation_push(&start, &turned(0.0)).is_ok());
+    assert!(context.translation_push(&start, &turned(2.0)).is_ok());
+    assert_eq!(context.translation_push(&start, &turned(5.0)).unwrap_err().rule, Rule::Eta);
+    assert_eq!(context.translation_push(&start, &turned(-5.0)).unwrap_err().rule, Rule::Eta);
     // Towards a corner there is no face at all.
-    assert!(context.translation_push(&start, &Vector2::new(0.06, 0.04).normalize()).is_none());
+    let corner = context.translation_push(&start, &Vector2::new(0.06, 0.04).normalize()).unwrap_err();
+    assert_eq!(corner.rule, Rule::NoBorder);
 }
 
 #[test]
@@ -52,8 +53,8 @@ fn translation_push_is_at_the_ray_exit_and_moves_the_object_along_minus_d() {
     let cloud = plug_box();
     let config = PlannerConfig::default();
     let grasp = top_grasp(0.01, 0.0, 0.0125, -FRAC_PI_2);
-    let plane = SlidingPlane::new(grasp.contact, &grasp.closing_axis).unwrap();
-    let context = PlanningContext::new(&cloud, plane, Coverage::Full, &config);
+    let mut planner = Planner::new(cloud.clone(), Coverage::Full, config.clone()).unwrap();
+    let context = planner.context(&grasp.contact, &grasp.closing_axis).unwrap();
     let start = PlanarGrasp::new(Vector2::zeros(), grasp.angle);
     let push = context.translation_push(&start, &-Vector2::x()).unwrap();
     assert!((push.point_object.x + 0.06).abs() < 0.003, "on the −x face: {}", push.point_object);
@@ -68,11 +69,11 @@ fn push_points_keep_clear_of_the_grasping_gripper() {
     let config = PlannerConfig::default();
     // The finger points along plane +x, so the +x face lies under the gripper.
     let grasp = top_grasp(0.0, 0.0, 0.0125, 0.0);
-    let plane = SlidingPlane::new(grasp.contact, &grasp.closing_axis).unwrap();
-    let context = PlanningContext::new(&cloud, plane, Coverage::Full, &config);
+    let mut planner = Planner::new(cloud.clone(), Coverage::Full, config.clone()).unwrap();
+    let context = planner.context(&grasp.contact, &grasp.closing_axis).unwrap();
     let start = PlanarGrasp::new(Vector2::zeros(), 0.0);
-    assert!(context.translation_push(&start, &Vector2::x()).is_none());
-    assert!(context.translation_push(&start, &-Vector2::x()).is_some());
+    assert_eq!(context.translation_push(&start, &Vector2::x()).unwrap_err().rule, Rule::NearGripper);
+    assert!(context.translation_push(&start, &-Vector2::x()).is_ok());
     for r in [0.3, -0.3] {
         let push = context.rotation_push(&start, r).unwrap();
         let rel = push.point_plane - start.contact;
@@ -86,8 +87,8 @@ fn rotational_push_follows_the_side_rule_of_fig_4() {
     let cloud = plug_box();
     let config = PlannerConfig::default();
     let grasp = top_grasp(0.0, 0.0, 0.0125, -FRAC_PI_2);
-    let plane = SlidingPlane::new(grasp.contact, &grasp.closing_axis).unwrap();
-    let context = PlanningContext::new(&cloud, plane, Coverage::Full, &config);
+    let mut planner = Planner::new(cloud.clone(), Coverage::Full, config.clone()).unwrap();
+    let context = planner.context(&grasp.contact, &grasp.closing_axis).unwrap();
     let start = PlanarGrasp::new(Vector2::zeros(), grasp.angle);
     let finger = start.finger_direction();
     for rotation in [0.4, -0.4] {
@@ -120,21 +121,30 @@ fn a_rotation_whose_sector_hits_the_object_is_refused() {
     let (cloud, top) = plate_with_block();
     let config = PlannerConfig::default();
     let grasp = top_grasp(0.0, 0.0, top, 0.0);
-    let plane = SlidingPlane::new(grasp.contact, &grasp.closing_axis).unwrap();
-    let map = SliceMap::new(&cloud, &plane, &MapSettings::for_planner(&config, Coverage::Full));
+    let mut planner = Planner::new(cloud.clone(), Coverage::Full, config.clone()).unwrap();
+    let context = planner.context(&grasp.contact, &grasp.closing_axis).unwrap();
+    let slice = context.slice();
     let finger = FingerModel { length: config.finger_length, width: config.finger_width };
     let start = PlanarGrasp::new(Vector2::zeros(), 0.0);
-    assert!(!finger.body_collides(&map, &start));
-    assert!(finger.sweep_collides(&map, &start, 1.2), "sweeping over the block at +60°");
-    assert!(!finger.sweep_collides(&map, &start, -1.2), "sweeping the other way is free");
-    assert!(finger.body_collides(&map, &PlanarGrasp::new(Vector2::zeros(), 60f64.to_radians())));
+    assert!(!finger.body_collides(slice, &start));
+    assert!(finger.sweep_collides(slice, &start, 1.2), "sweeping over the block at +60°");
+    assert!(!finger.sweep_collides(slice, &start, -1.2), "sweeping the other way is free");
+    assert!(finger.body_collides(slice, &PlanarGrasp::new(Vector2::zeros(), 60f64.to_radians())));
 
     // The planner turns the free way, and reports that the blocked turn cannot be made.
     let free = in_hand_path(&request(&cloud, Coverage::Full, grasp, offset_goal(0.0, 0.0, -1.2)), &config).unwrap();
     assert_eq!(free.pushes.len(), 1);
     assert!(matches!(free.pushes[0].motion, PushMotion::Rotation(r) if (r + 1.2).abs() < 1e-9));
-    let blocked = in_hand_path(&request(&cloud, Coverage::Full, grasp, offset_goal(0.0, 0.0, 1.2)), &config);
-    assert!(matches!(blocked, Err(Error::Infeasible(Infeasible::MaxIterations { .. }))), "{blocked:?}");
+    // The blocked turn cannot be made where the finger is: the greedy Algorithm 3 gives up, and
+    // the lattice search slides the finger away from the block, turns there, and slides back.
+    let greedy_only = PlannerConfig { max_graph_expansions: 0, ..config.clone() };
+    let blocked = in_hand_path(&request(&cloud, Coverage::Full, grasp, offset_goal(0.0, 0.0, 1.2)), &greedy_only);
+    let Err(Error::Infeasible(Infeasible::NoPlan(explanation))) = blocked else { panic!("{blocked:?}") };
+    assert!(explanation.candidate_counts().get(Rule::SweepCollides) > 0, "{}", explanation.summary());
+    let detour = in_hand_path(&request(&cloud, Coverage::Full, grasp, offset_goal(0.0, 0.0, 1.2)), &config).unwrap();
+    assert_eq!(detour.search, SearchKind::Graph);
+    assert!(detour.pushes.iter().any(|p| matches!(p.motion, PushMotion::Translation(_))), "{:#?}", detour.pushes);
+    check::assert_obeys_rules(&context, &detour, &config, &Tolerance::from_paper(config.delta, config.r_delta));
 }
 
 #[test]
@@ -143,18 +153,19 @@ fn the_fingertip_never_slides_into_a_wall() {
     let cloud = boxes_cloud(&[([0.0, 0.0, 0.0], [0.1, 0.1, 0.005]), ([0.03, 0.02, 0.0125], [0.004, 0.08, 0.0075])]);
     let config = PlannerConfig::default();
     let grasp = top_grasp(0.0, 0.0, 0.005, FRAC_PI_2);
-    let plane = SlidingPlane::new(grasp.contact, &grasp.closing_axis).unwrap();
-    let context = PlanningContext::new(&cloud, plane, Coverage::Full, &config);
+    let mut planner = Planner::new(cloud.clone(), Coverage::Full, config.clone()).unwrap();
+    let context = planner.context(&grasp.contact, &grasp.closing_axis).unwrap();
     assert!(!context.segment_fingertip_admissible(&Vector2::zeros(), &Vector2::new(0.05, 0.0)));
     assert!(context.segment_fingertip_admissible(&Vector2::zeros(), &Vector2::new(-0.05, 0.0)));
-    let plan = in_hand_path(&request(&cloud, Coverage::Full, grasp, offset_goal(0.06, 0.0, FRAC_PI_2)), &config);
-    if let Ok(plan) = plan {
-        let mut contact = Vector2::zeros();
-        for t in &plan.translations {
-            contact += t;
-            assert!((contact.x - 0.03).abs() > 0.004, "contact {contact} is on the ridge");
-        }
+    // The goal lies beyond the ridge: the plan goes round its end (plane y > 0.06).
+    let plan = in_hand_path(&request(&cloud, Coverage::Full, grasp, offset_goal(0.06, 0.0, FRAC_PI_2)), &config).unwrap();
+    let mut contact = Vector2::zeros();
+    for t in &plan.translations {
+        let next = contact + t;
+        assert!(context.segment_fingertip_admissible(&contact, &next), "{contact} → {next} crosses the ridge");
+        contact = next;
     }
+    check::assert_obeys_rules(&context, &plan, &config, &Tolerance::from_paper(config.delta, config.r_delta));
 }
 
 #[test]

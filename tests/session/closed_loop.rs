@@ -54,7 +54,6 @@ fn closed_loop_beats_open_loop_on_the_spatula_with_slip() {
 fn every_push_comes_from_a_plan_re_derived_from_the_latest_estimate() {
     let (scenario, text) = scenario_with("paper_plug_box", SLIP);
     let mut count_changed = false;
-    let mut long_planned = false;
     for seed in 0..6 {
         let (_, collected) = run(&scenario, &text, seed, false);
         let pushes: Vec<_> = collected.steps.iter().filter(|s| s.push.is_some()).collect();
@@ -65,9 +64,6 @@ fn every_push_comes_from_a_plan_re_derived_from_the_latest_estimate() {
                 assert!((dx * dx + dy * dy).sqrt() <= MAX_STEP + 1e-12, "seed {seed}: a translation longer than one step");
             }
             let plan = step.plan.as_ref().expect("a push follows a plan of the same cycle");
-            if let Some([dx, dy]) = plan.pushes[0].translation {
-                long_planned |= (dx * dx + dy * dy).sqrt() > MAX_STEP;
-            }
             let estimate = step.estimate.as_ref().expect("a plan follows an estimate");
             let start = plan.pushes[0].contact_before;
             let d = ((start[0] - estimate.grasp.contact[0]).powi(2) + (start[1] - estimate.grasp.contact[1]).powi(2)).sqrt();
@@ -81,5 +77,22 @@ fn every_push_comes_from_a_plan_re_derived_from_the_latest_estimate() {
         }
     }
     assert!(count_changed, "slip never changed the remaining push count");
-    assert!(long_planned, "no planned translation was longer than a step: the bound was not exercised");
+}
+
+#[test]
+fn a_long_planned_translation_is_executed_one_bounded_step_at_a_time() {
+    // The hammer's task is one long slide (the paper's Fig. 10).
+    let (scenario, text) = scenario_with("paper_hammer", SLIP);
+    let (_, collected) = run(&scenario, &text, 0, false);
+    let first = collected.steps.iter().find_map(|s| s.plan.as_ref()).expect("a plan");
+    let [dx, dy] = first.pushes[0].translation.expect("the hammer's first push slides the contact");
+    assert!((dx * dx + dy * dy).sqrt() > MAX_STEP, "the first planned slide is {} m: the bound is not exercised", (dx * dx + dy * dy).sqrt());
+    let executed: Vec<f64> = collected
+        .steps
+        .iter()
+        .filter_map(|s| s.push.as_ref()?.push.translation)
+        .map(|[dx, dy]| (dx * dx + dy * dy).sqrt())
+        .collect();
+    assert!(executed.len() >= 2, "{executed:?}");
+    assert!(executed.iter().all(|&t| t <= MAX_STEP + 1e-12), "{executed:?}");
 }

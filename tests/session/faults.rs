@@ -45,8 +45,20 @@ fn frames_with_half_their_pixels_missing_still_give_good_estimates() {
 fn a_sudden_five_centimetre_slip_is_not_mistaken_for_success() {
     let (outcome, collected) = run_with_faults("jump_after_pushes = 1\njump_m = 0.05");
     let decisions = decisions(&collected);
-    // The view after the jump does not register from the expected motion: the loop looks again.
-    assert!(decisions.iter().any(|d| d.starts_with("look again")), "{decisions:?}");
+    // The jump is either seen (the estimate of the view after it follows the object) or noticed
+    // (the loop looks again): no push is planned from an estimate that missed it. A step's truth
+    // is recorded after its push, the truth the next step's view saw.
+    let mut compared = 0;
+    for pair in collected.steps.windows(2) {
+        if let (Some(truth), Some(estimate)) = (&pair[0].truth, &pair[1].estimate) {
+            let (e, t) = (estimate.grasp.contact, truth.contact);
+            let error = ((e[0] - t[0]).powi(2) + (e[1] - t[1]).powi(2)).sqrt();
+            let looked_again = pair[1].decision.starts_with("look again");
+            assert!(error < 5e-3 || looked_again, "step {}: estimate {error} m off: {decisions:?}", pair[1].step);
+            compared += 1;
+        }
+    }
+    assert!(compared >= 2, "{compared} estimates compared: {decisions:?}");
     assert!(outcome.success || outcome.verdict != Verdict::Reached, "{outcome:?}");
 }
 

@@ -116,7 +116,7 @@ fn non_finite_joint_velocities_are_refused_and_change_nothing() {
 fn planned_translation_push_moves_the_true_contact_by_the_plan() {
     let (mut robot, s) = plug_box_robot(SimConfig::exact());
     let cloud = s.object.cloud().unwrap();
-    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, avoid: &[] };
+    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, admissibility: None };
     let plan = in_hand_path(&request, &s.planner).unwrap();
     let plane = plan.plane;
     let push = &plan.pushes[0];
@@ -151,7 +151,7 @@ fn planned_hammer_push_is_reachable_and_moves_the_grasp_as_planned() {
         SimRobot::from_object_grasp(ObjectModel::procedural(ProceduralShape::Hammer), &s.grasp, &robot_config(), SimConfig::exact())
             .unwrap();
     let cloud = s.object.cloud().unwrap();
-    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, avoid: &[] };
+    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, admissibility: None };
     let plan = in_hand_path(&request, &s.planner).unwrap();
     let before = truth(&robot, &plan.plane);
     let command = command_of(&plan.pushes[0], &plan.plane, &robot);
@@ -268,7 +268,7 @@ fn slip_changes_the_outcome_deterministically_for_a_seed() {
 fn the_transfer_between_two_pushes_passes_over_the_object_and_the_second_push_runs() {
     let (mut robot, s) = plug_box_robot(SimConfig::exact());
     let cloud = s.object.cloud().unwrap();
-    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, avoid: &[] };
+    let request = PlanRequest { cloud: &cloud, coverage: s.object.coverage, initial: s.grasp, goal: s.goal, admissibility: None };
     let plan = in_hand_path(&request, &s.planner).unwrap();
     assert!(plan.pushes.len() >= 2, "the plug box plan needs two pushes: {plan:#?}");
     let first = command_of(&plan.pushes[0], &plan.plane, &robot);

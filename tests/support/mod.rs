@@ -60,6 +60,48 @@ pub(crate) fn boxes_cloud(boxes: &[([f64; 3], [f64; 3])]) -> PointCloud {
     PointCloud::new(points, Some(normals)).unwrap()
 }
 
+/// The surface cloud of a union of upright prisms, each a convex outline (counter-clockwise, x
+/// and y) between two heights, outer surface only: flat tools and shapes with pointed ends.
+pub(crate) fn prisms_cloud(prisms: &[(Vec<[f64; 2]>, f64, f64)]) -> PointCloud {
+    let inside = |outline: &[[f64; 2]], z0: f64, z1: f64, p: &Point3<f64>| {
+        let n = outline.len();
+        p.z > z0 + 1e-6
+            && p.z < z1 - 1e-6
+            && (0..n).all(|i| {
+                let (a, b) = (outline[i], outline[(i + 1) % n]);
+                (b[0] - a[0]) * (p.y - a[1]) - (b[1] - a[1]) * (p.x - a[0]) > 1e-6
+            })
+    };
+    let mut points = Vec::new();
+    let mut normals = Vec::new();
+    for (i, (outline, z0, z1)) in prisms.iter().enumerate() {
+        let n = outline.len() as u32;
+        let mut vertices: Vec<Point3<f64>> = outline.iter().map(|v| Point3::new(v[0], v[1], *z0)).collect();
+        vertices.extend(outline.iter().map(|v| Point3::new(v[0], v[1], *z1)));
+        let mut faces = Vec::new();
+        for k in 1..n - 1 {
+            faces.push([0, k + 1, k]);
+            faces.push([n, n + k, n + k + 1]);
+        }
+        for k in 0..n {
+            let next = (k + 1) % n;
+            faces.push([k, next, n + next]);
+            faces.push([k, n + next, n + k]);
+        }
+        let mesh = TriMesh::new(vertices, faces).unwrap();
+        let sampling = MeshSampling { spacing: 0.001, max_points: 200_000, seed: i as u64 };
+        let cloud = sample_surface(&mesh, &sampling).unwrap();
+        for (p, normal) in cloud.points().iter().zip(cloud.normals().unwrap()) {
+            let covered = prisms.iter().enumerate().any(|(j, (o, a, b))| j != i && inside(o, *a, *b, p));
+            if !covered {
+                points.push(*p);
+                normals.push(*normal);
+            }
+        }
+    }
+    PointCloud::new(points, Some(normals)).unwrap()
+}
+
 /// A point of the object frame.
 pub(crate) fn p3(x: f64, y: f64, z: f64) -> Point3<f64> {
     Point3::new(x, y, z)

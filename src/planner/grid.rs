@@ -1,0 +1,229 @@
+//! The square cells the planner bins the sliding plane into, anchored at multiples of the cell
+//! size (so every grid over the same plane agrees on which cell a point is in), and the boolean
+//! grid operations of the slice: morphological closing, hole filling, and the line through a set
+//! of border cells.
+
+use nalgebra::Vector2;
+
+/// A rectangle of cells: cell (i, j) covers [(i0 + i)·s, (i0 + i + 1)·s) × [(j0 + j)·s, …).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct CellGrid {
+    cell: f64,
+    i0: i64,
+    j0: i64,
+    width: usize,
+    height: usize,
+}
+
+impl CellGrid {
+    /// The grid covering [lo, hi] with `margin` metres around, its bounds rounded out to
+    /// multiples of `block` cells.
+    pub(super) fn covering(lo: Vector2<f64>, hi: Vector2<f64>, cell: f64, margin: f64, block: i64) -> Self {
+        let down = |v: f64| ((v - margin) / cell).floor() as i64;
+        let up = |v: f64| ((v + margin) / cell).floor() as i64;
+        let (i0, j0) = (down(lo.x).div_euclid(block) * block, down(lo.y).div_euclid(block) * block);
+        let (i1, j1) = ((up(hi.x).div_euclid(block) + 1) * block, (up(hi.y).div_euclid(block) + 1) * block);
+        Self { cell, i0, j0, width: (i1 - i0) as usize, height: (j1 - j0) as usize }
+    }
+
+    /// A grid covering both this one and [lo, hi] with its margin, or `None` when this one does.
+    pub(super) fn grown_to(&self, lo: Vector2<f64>, hi: Vector2<f64>, margin: f64, block: i64) -> Option<Self> {
+        let needed = Self::covering(lo, hi, self.cell, margin, block);
+        let (i0, j0) = (self.i0.min(needed.i0), self.j0.min(needed.j0));
+        let i1 = (self.i0 + self.width as i64).max(needed.i0 + needed.width as i64);
+        let j1 = (self.j0 + self.height as i64).max(needed.j0 + needed.height as i64);
+        let grown = Self { cell: self.cell, i0, j0, width: (i1 - i0) as usize, height: (j1 - j0) as usize };
+        (grown != *self).then_some(grown)
+    }
+
+    /// The index in this grid of cell `c` of `old` (a grid this one covers).
+    pub(super) fn remap(&self, old: &CellGrid, c: usize) -> usize {
+        let (i, j) = ((c % old.width) as i64 + old.i0 - self.i0, (c / old.width) as i64 + old.j0 - self.j0);
+        j as usize * self.width + i as usize
+    }
+
+    /// The cell side, metres.
+    pub(super) fn cell(&self) -> f64 {
+        self.cell
+    }
+
+    /// Cells in x.
+    pub(super) fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Cells in y.
+    pub(super) fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The number of cells.
+    pub(super) fn len(&self) -> usize {
+        self.width * self.height
+    }
+
+    /// The cell holding `p`, if the grid covers it.
+    pub(super) fn index_of(&self, p: &Vector2<f64>) -> Option<usize> {
+        let fx = p.x / self.cell - self.i0 as f64;
+        let fy = p.y / self.cell - self.j0 as f64;
+        if !(fx >= 0.0 && fy >= 0.0) || fx >= self.width as f64 || fy >= self.height as f64 {
+            return None;
+        }
+        Some(fy as usize * self.width + fx as usize)
+    }
+
+    /// The centre of cell `c`.
+    pub(super) fn center(&self, c: usize) -> Vector2<f64> {
+        let (i, j) = ((c % self.width) as i64 + self.i0, (c / self.width) as i64 + self.j0);
+        Vector2::new((i as f64 + 0.5) * self.cell, (j as f64 + 0.5) * self.cell)
+    }
+
+    /// The cells whose centres lie within `radius` (plus one cell) of `p`, row by row.
+    pub(super) fn cells_near(&self, p: Vector2<f64>, radius: f64) -> impl Iterator<Item = usize> + '_ {
+        let to_cell = |v: f64, o: i64, n: usize| ((v / self.cell - o as f64).floor().max(0.0) as usize).min(n - 1);
+        let (i0, i1) = (to_cell(p.x - radius, self.i0, self.width), to_cell(p.x + radius, self.i0, self.width));
+        let (j0, j1) = (to_cell(p.y - radius, self.j0, self.height), to_cell(p.y + radius, self.j0, self.height));
+        let r2 = (radius + self.cell) * (radius + self.cell);
+        (j0..=j1)
+            .flat_map(move |j| (i0..=i1).map(move |i| j * self.width + i))
+            .filter(move |&c| (self.center(c) - p).norm_squared() <= r2)
+    }
+
+    /// The four edge neighbours of `c` (`None` beyond the grid).
+    pub(super) fn neighbours4(&self, c: usize) -> impl Iterator<Item = Option<usize>> + '_ {
+        [(1, 0), (-1, 0), (0, 1), (0, -1)].into_iter().map(move |(di, dj)| self.offset(c, di, dj))
+    }
+
+    /// The eight neighbours of `c` (`None` beyond the grid).
+    pub(super) fn neighbours8(&self, c: usize) -> impl Iterator<Item = Option<usize>> + '_ {
+        [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
+            .into_iter()
+            .map(move |(di, dj)| self.offset(c, di, dj))
+    }
+
+    /// The cell `di`, `dj` away from `c`, if in the grid.
+    pub(super) fn offset(&self, c: usize, di: isize, dj: isize) -> Option<usize> {
+        let (i, j) = ((c % self.width) as isize + di, (c / self.width) as isize + dj);
+        (i >= 0 && j >= 0 && (i as usize) < self.width && (j as usize) < self.height)
+            .then(|| j as usize * self.width + i as usize)
+    }
+}
+
+/// The direction of the line through `points` (principal axis), or `None` when they do not lie
+/// along a line (the smaller principal variance is not small against the larger).
+pub(super) fn line_direction(points: &[Vector2<f64>]) -> Option<Vector2<f64>> {
+    if points.len() < 2 {
+        return None;
+    }
+    let mean = points.iter().sum::<Vector2<f64>>() / points.len() as f64;
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for p in points {
+        let d = p - mean;
+        sxx += d.x * d.x;
+        sxy += d.x * d.y;
+        syy += d.y * d.y;
+    }
+    let half_trace = (sxx + syy) / 2.0;
+    let spread = (((sxx - syy) / 2.0).powi(2) + sxy * sxy).sqrt();
+    let (large, small) = (half_trace + spread, half_trace - spread);
+    if large <= 0.0 || small > 0.1 * large {
+        return None;
+    }
+    let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    Some(Vector2::new(angle.cos(), angle.sin()))
+}
+
+/// The footprint with its holes filled: cells that cannot be reached from the grid's edge without
+/// crossing the footprint are unseen parts of the object (an occlusion in a partial view), not
+/// outside it, so no push is planned at their rim.
+pub(super) fn fill_holes(mut footprint: Vec<bool>, width: usize, height: usize) -> Vec<bool> {
+    let mut outside = vec![false; footprint.len()];
+    let mut stack: Vec<usize> = (0..width)
+        .flat_map(|i| [i, (height - 1) * width + i])
+        .chain((0..height).flat_map(|j| [j * width, j * width + width - 1]))
+        .filter(|&c| !footprint[c])
+        .collect();
+    while let Some(c) = stack.pop() {
+        if outside[c] || footprint[c] {
+            continue;
+        }
+        outside[c] = true;
+        let (i, j) = (c % width, c / width);
+        if i > 0 {
+            stack.push(c - 1);
+        }
+        if i + 1 < width {
+            stack.push(c + 1);
+        }
+        if j > 0 {
+            stack.push(c - width);
+        }
+        if j + 1 < height {
+            stack.push(c + width);
+        }
+    }
+    for (cell, out) in footprint.iter_mut().zip(outside) {
+        *cell = !out;
+    }
+    footprint
+}
+
+/// Morphological closing (dilation, then erosion) of a boolean grid with a square of half-size
+/// `radius` cells, by running sums along rows and then columns.
+pub(super) fn close(cells: &[bool], width: usize, height: usize, radius: usize) -> Vec<bool> {
+    let dilated = square_filter(cells, width, height, radius, false);
+    square_filter(&dilated, width, height, radius, true)
+}
+
+/// `erode = false`: a cell is set when any cell of its square is; `erode = true`: when all are
+/// (cells beyond the grid count as unset).
+fn square_filter(cells: &[bool], width: usize, height: usize, radius: usize, erode: bool) -> Vec<bool> {
+    let pass = |input: &[bool], len: usize, count: usize, at: &dyn Fn(usize, usize) -> usize| -> Vec<bool> {
+        let mut out = vec![false; input.len()];
+        let mut prefix = vec![0u32; len + 1];
+        for line in 0..count {
+            for k in 0..len {
+                prefix[k + 1] = prefix[k] + input[at(line, k)] as u32;
+            }
+            for k in 0..len {
+                let (a, b) = (k.saturating_sub(radius), (k + radius + 1).min(len));
+                let set = prefix[b] - prefix[a];
+                out[at(line, k)] = if erode { set as usize == 2 * radius + 1 } else { set > 0 };
+            }
+        }
+        out
+    };
+    let rows = pass(cells, width, height, &|j, i| j * width + i);
+    pass(&rows, height, width, &|i, j| j * width + i)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grids_over_different_data_agree_on_cells() {
+        let a = CellGrid::covering(Vector2::new(-0.1, -0.05), Vector2::new(0.1, 0.05), 0.002, 0.07, 16);
+        let b = CellGrid::covering(Vector2::new(-0.02, 0.0), Vector2::new(0.3, 0.01), 0.002, 0.07, 16);
+        let p = Vector2::new(0.0123, 0.0047);
+        let (ca, cb) = (a.index_of(&p).unwrap(), b.index_of(&p).unwrap());
+        assert_eq!(a.center(ca), b.center(cb));
+        let grown = a.grown_to(Vector2::new(-0.02, 0.0), Vector2::new(0.3, 0.01), 0.07, 16).unwrap();
+        assert_eq!(grown.center(grown.remap(&a, ca)), a.center(ca));
+        assert!(grown.grown_to(Vector2::new(0.0, 0.0), Vector2::new(0.01, 0.01), 0.07, 16).is_none());
+    }
+
+    #[test]
+    fn closing_fills_a_one_cell_gap_and_holes_are_filled() {
+        let (w, h) = (7, 7);
+        let mut cells = vec![false; w * h];
+        for i in 1..6 {
+            for j in 1..6 {
+                cells[j * w + i] = !(i == 3 && j == 3);
+            }
+        }
+        assert!(fill_holes(cells.clone(), w, h)[3 * w + 3]);
+        cells[3 * w + 1] = false;
+        assert!(close(&cells, w, h, 1)[3 * w + 1]);
+    }
+}

@@ -1,0 +1,259 @@
+//! The planner: the model it plans on, the slice indices it keeps between plans, and the order of
+//! the searches (the paper's greedy Algorithm 3 first, the lattice search when it fails, an
+//! explanation when both do).
+
+use super::context::PlanningContext;
+use super::explain::{Explanation, SearchKind};
+use super::index::{typical_spacing, IndexSettings, SliceIndex};
+use super::path::greedy_path;
+use super::search::lattice_search;
+use super::slice::{GoalVisibility, Slice};
+use super::{merge, Coverage, GoalContact, Plan, PlanRequest, PlanTask, PlannerConfig, Sequences};
+use crate::cloud::{CloudDelta, PointCloud};
+use crate::geometry::{PlanarGrasp, SlidingPlane, Tolerance};
+use crate::{Error, Infeasible, Result};
+use nalgebra::{Point3, Vector2, Vector3};
+use std::sync::Arc;
+
+/// The largest coordinate of a cloud the planner takes, metres.
+const MAX_COORDINATE: f64 = 1000.0;
+
+/// How many closing axes a planner keeps an index for (the most recently used).
+const KEPT_AXES: usize = 4;
+
+/// What a planner has built and updated (exposed so tests can check that structures are kept;
+/// not a timing).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct IndexCounters {
+    /// Indices built from the whole cloud.
+    pub builds: usize,
+    /// Index updates from a [`CloudDelta`].
+    pub updates: usize,
+}
+
+/// Plans on one object model, keeping the slice index of each closing axis it planned for, so a
+/// re-plan (the loop re-plans after every push) reads the same structures, and a view added to a
+/// fused model updates them rather than rebuilding. Keeping them never changes a result: a plan
+/// equals the one a new planner on the same cloud and resolution gives.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    config: PlannerConfig,
+    cloud: Arc<PointCloud>,
+    coverage: Coverage,
+    cell: f64,
+    indices: Vec<SliceIndex>,
+    counters: IndexCounters,
+}
+
+impl Planner {
+    /// A planner on `cloud` (object frame). The cell size of its slices is fixed here: the
+    /// configured `grid_resolution`, coarsened when the cloud's points are sparser (1.5 times
+    /// their typical spacing, estimated from the cloud).
+    pub fn new(cloud: impl Into<Arc<PointCloud>>, coverage: Coverage, config: PlannerConfig) -> Result<Self> {
+        let cloud = cloud.into();
+        let spacing = typical_spacing(&cloud);
+        Self::with_sample_spacing(cloud, coverage, config, spacing)
+    }
+
+    /// A planner on a cloud whose producer knows its sample spacing (a fused model's voxel
+    /// size), so that the cell size does not depend on an estimate: two planners on models of
+    /// the same spacing share it, and an updated index equals a new one.
+    pub fn with_sample_spacing(
+        cloud: impl Into<Arc<PointCloud>>,
+        coverage: Coverage,
+        config: PlannerConfig,
+        spacing_m: f64,
+    ) -> Result<Self> {
+        config.validate()?;
+        if !(spacing_m.is_finite() && spacing_m >= 0.0) {
+            return Err(Error::InvalidConfig(format!("a sample spacing of {spacing_m} m")));
+        }
+        let cloud = cloud.into();
+        let (lo, hi) = cloud.bounds();
+        if lo.iter().chain(hi.iter()).any(|c| c.abs() > MAX_COORDINATE) {
+            return Err(Error::InvalidCloud(format!(
+                "the cloud spans {lo} to {hi}: an object in a gripper lies within {MAX_COORDINATE} m of its frame's origin"
+            )));
+        }
+        let cell = config.grid_resolution.max(1.5 * spacing_m);
+        Ok(Self { config, cloud, coverage, cell, indices: Vec::new(), counters: IndexCounters::default() })
+    }
+
+    /// The parameters.
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+
+    /// The model planned on.
+    pub fn cloud(&self) -> &Arc<PointCloud> {
+        &self.cloud
+    }
+
+    /// The cell size of the slices, metres.
+    pub fn resolution(&self) -> f64 {
+        self.cell
+    }
+
+    /// What has been built and updated so far.
+    pub fn counters(&self) -> IndexCounters {
+        self.counters
+    }
+
+    /// The model grew by a view: `cloud` is the new model and `delta` what changed from the
+    /// previous one. Every kept index is updated in place.
+    pub fn update_model(&mut self, cloud: impl Into<Arc<PointCloud>>, delta: &CloudDelta) {
+        self.cloud = cloud.into();
+        if delta.is_empty() {
+            return;
+        }
+        for index in &mut self.indices {
+            index.apply(&delta.removed, &delta.added);
+            self.counters.updates += 1;
+        }
+    }
+
+    /// The index for a closing axis, built when there is none.
+    fn index_for(&mut self, axis: &Vector3<f64>) -> usize {
+        if let Some(i) = self.indices.iter().position(|index| index.axis() == axis) {
+            let index = self.indices.remove(i);
+            self.indices.push(index);
+        } else {
+            if self.indices.len() >= KEPT_AXES {
+                self.indices.remove(0);
+            }
+            let settings = IndexSettings::for_planner(&self.config, self.coverage);
+            self.indices.push(SliceIndex::build(&self.cloud, axis, self.cell, settings));
+            self.counters.builds += 1;
+        }
+        self.indices.len() - 1
+    }
+
+    /// The planning context at a contact (the slice through it), for inspecting the rules one by
+    /// one.
+    pub fn context(&mut self, contact: &Point3<f64>, closing_axis: &Vector3<f64>) -> Result<PlanningContext<'_>> {
+        let plane = SlidingPlane::new(*contact, closing_axis)?;
+        let i = self.index_for(&plane.normal());
+        let slice = Slice::new(&self.indices[i], contact, self.config.epsilon);
+        Ok(PlanningContext::new(slice, plane, &self.config, None))
+    }
+
+    /// Plans the in-hand path from `task.initial` to `task.goal`: lines 1-5 of Algorithm 3
+    /// (P_s by eq. 1; A_d and P_d by eq. 2; a visible goal off the sliding area needs a regrasp;
+    /// an invisible one is assumed to lie on the plane, free of obstacles, in a partial view, and
+    /// is off the object of a full model), then the greedy lines 6-29, then the lattice search.
+    pub fn plan(&mut self, task: &PlanTask<'_>) -> Result<Plan> {
+        task.validate()?;
+        let plane = SlidingPlane::new(task.initial.contact, &task.initial.closing_axis)?;
+        let tolerance = task.tolerance.unwrap_or_else(|| Tolerance::from_paper(self.config.delta, self.config.r_delta));
+        let i = self.index_for(&plane.normal());
+        let index = &self.indices[i];
+        let (contact_uv, contact_height) = index.canonical(&task.initial.contact);
+        let max_distance = self.config.max_contact_distance;
+        if index.points_within(&contact_uv, contact_height, max_distance).next().is_none() {
+            return Err(Error::InvalidGrasp(format!(
+                "no cloud point within max_contact_distance {max_distance} m of the contact {}",
+                task.initial.contact
+            )));
+        }
+        let (goal_object, goal_plane) = match task.goal.contact {
+            GoalContact::Offset(offset) => (plane.to_object(&offset, 0.0), offset),
+            GoalContact::Contact(p) => (p, plane.project(&p)),
+        };
+        let mut slice = Slice::new(index, &task.initial.contact, self.config.epsilon);
+        match goal_visibility(index, &goal_object, contact_height, self.config.epsilon, tolerance.position) {
+            GoalVisibility::OffSlidingArea => return Err(Infeasible::RegraspNeeded.into()),
+            GoalVisibility::NotVisible if self.coverage == Coverage::Full => return Err(Infeasible::GoalOffObject.into()),
+            GoalVisibility::NotVisible => slice = slice.assuming_free(goal_plane, tolerance.position),
+            GoalVisibility::OnSlidingArea => {}
+        }
+        let mut config = self.config.clone();
+        if task.pusher_side.is_some() {
+            config.pusher_side = task.pusher_side;
+        }
+        let context = PlanningContext::new(slice, plane, &config, task.admissibility);
+        let goal = PlanarGrasp::new(goal_plane, task.goal.angle);
+        let initial = PlanarGrasp::new(Vector2::zeros(), task.initial.angle);
+        let greedy = match greedy_path(&context, &initial, &goal, &tolerance) {
+            Ok(sequences) => return Ok(plan_of(plane, initial, goal, sequences, SearchKind::Greedy)),
+            Err(failure) => failure,
+        };
+        if config.max_graph_expansions == 0 {
+            return Err(no_plan(&context, SearchKind::Greedy, greedy.at, &goal, greedy.detail, 0, false));
+        }
+        let found = lattice_search(&context, &initial, &goal, &tolerance, config.max_graph_expansions);
+        match found.plan {
+            Some(sequences) => Ok(plan_of(plane, initial, goal, sequences, SearchKind::Graph)),
+            None => Err(no_plan(&context, SearchKind::Graph, found.closest, &goal, greedy.detail, found.expanded, found.exhausted)),
+        }
+    }
+}
+
+/// Plans one request on a new planner (nothing kept): [`Planner::plan`].
+pub fn in_hand_path(request: &PlanRequest<'_>, config: &PlannerConfig) -> Result<Plan> {
+    let mut planner = Planner::new(request.cloud.clone(), request.coverage, config.clone())?;
+    planner.plan(&request.task())
+}
+
+/// Classifies the goal area against the sliding area (section III-D, Algorithm 3 lines 1-5) from
+/// the index: the points within δ of p̃_d, and whether one lies within ε of the plane.
+fn goal_visibility(index: &SliceIndex, goal_object: &Point3<f64>, base_height: f64, epsilon: f64, delta: f64) -> GoalVisibility {
+    let (uv, height) = index.canonical(goal_object);
+    let mut visible = false;
+    for c in index.grid().cells_near(uv, delta) {
+        for p in index.points_in(c) {
+            if (p.uv - uv).norm_squared() + (p.height - height).powi(2) <= delta * delta {
+                if (p.height - base_height).abs() < epsilon {
+                    return GoalVisibility::OnSlidingArea;
+                }
+                visible = true;
+            }
+        }
+    }
+    if visible { GoalVisibility::OffSlidingArea } else { GoalVisibility::NotVisible }
+}
+
+fn plan_of(plane: SlidingPlane, initial: PlanarGrasp, goal: PlanarGrasp, sequences: Sequences, search: SearchKind) -> Plan {
+    let contact = sequences.translations.iter().sum::<Vector2<f64>>();
+    let angle = initial.angle + sequences.rotations.iter().sum::<f64>();
+    let pushes = merge::executable_pushes(
+        &initial,
+        &sequences.translations,
+        &sequences.rotations,
+        &sequences.translation_pushes,
+        &sequences.rotation_pushes,
+    );
+    Plan {
+        plane,
+        initial,
+        goal,
+        translations: sequences.translations,
+        rotations: sequences.rotations,
+        translation_pushes: sequences.translation_pushes,
+        rotation_pushes: sequences.rotation_pushes,
+        pushes,
+        final_grasp: PlanarGrasp::new(contact, angle),
+        iterations: sequences.iterations,
+        search,
+    }
+}
+
+fn no_plan(
+    context: &PlanningContext<'_>,
+    search: SearchKind,
+    at: PlanarGrasp,
+    goal: &PlanarGrasp,
+    greedy_detail: String,
+    nodes_expanded: usize,
+    exhausted: bool,
+) -> Error {
+    let explanation = Explanation {
+        search,
+        at,
+        candidates: context.rejections_at(&at, goal),
+        greedy_detail,
+        nodes_expanded,
+        exhausted,
+        search_counts: context.tally.borrow().clone(),
+    };
+    Infeasible::NoPlan(Box::new(explanation)).into()
+}

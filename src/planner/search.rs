@@ -1,0 +1,403 @@
+//! The lattice search run when the greedy Algorithm 3 fails: complete at the paper's resolution.
+//!
+//! A configuration is a contact in the sliding plane and a finger angle. Configurations are told
+//! apart on a lattice: contacts by the cell of spacing t_Δ they fall in, angles in steps of r_Δ
+//! from α_d (so that the angle lattice holds α_d, and r⁰ of Algorithm 3, which turns from α0
+//! towards α_d in steps of r_Δ, lands on it), and whether the configuration was reached by a
+//! rotation (two rotations in a row are one rotation: Algorithm 3 alternates r and t).
+//!
+//! An edge is one push under the paper's rules: a rotation by a multiple of r_Δ (to another
+//! lattice angle) that sweeps a free sector (III-F) and has a rotational push point (III-E-2), or
+//! a translation along a candidate direction of the whole circle (d turned in steps of r_Δ, the
+//! border normals, the directions to border points facing the contact) in steps of t_Δ, each
+//! step with a feasible translational push (III-E-1) and an admissible segment (III-F): steps
+//! along one direction merge into one push (III-G), so one edge runs as far as the steps stay
+//! feasible and reaches every configuration on the way.
+//!
+//! The search is A* on (pushes, path length, turned angle), with the admissible heuristics "one
+//! push if the contact is not within the tolerance, one if the angle is not" and "the distance
+//! to the goal area": the first plan found has the fewest pushes after merging, then the
+//! shortest path. Edges are evaluated lazily, when
+//! the search takes them from its queue: checking them is the cost. "Infeasible" means every
+//! reachable configuration was expanded.
+
+use super::context::PlanningContext;
+use super::explain::{Rejection, Rule};
+use super::push::{PushPoint, RotationPushPoints};
+use super::Sequences;
+use crate::geometry::{angle_between, wrap_angle, PlanarGrasp, Tolerance};
+use nalgebra::Vector2;
+use std::cell::OnceCell;
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
+
+/// The angle key of α0 (not on the lattice unless it happens to be).
+const START_ANGLE: i32 = i32::MIN;
+
+/// What the search found.
+#[derive(Debug)]
+pub(super) struct SearchResult {
+    /// The plan's sequences, when one was found.
+    pub plan: Option<Sequences>,
+    /// Configurations expanded.
+    pub expanded: usize,
+    /// Whether the search stopped because nothing was left to expand.
+    pub exhausted: bool,
+    /// The expanded configuration closest to the goal.
+    pub closest: PlanarGrasp,
+}
+
+/// Lexicographic cost: pushes, then translation length, then turned angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cost {
+    pushes: u32,
+    length: f64,
+    turn: f64,
+}
+
+impl Cost {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.pushes
+            .cmp(&other.pushes)
+            .then(self.length.total_cmp(&other.length))
+            .then(self.turn.total_cmp(&other.turn))
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct Key {
+    cell: (i64, i64),
+    angle: i32,
+    last: LastPush,
+}
+
+/// The last push's kind and direction, part of a configuration's key: arrivals along different
+/// directions are different configurations (their next pushes differ: going on along the same
+/// direction merges into the last push).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum LastPush {
+    None,
+    Rotation,
+    /// The direction's angle in bins of r_Δ / 2.
+    Translation(i32),
+}
+
+#[derive(Debug, Clone)]
+enum Move {
+    Rotation(f64, PushPoint),
+    Translation(Vec<(Vector2<f64>, PushPoint)>),
+}
+
+#[derive(Debug)]
+struct Node {
+    grasp: PlanarGrasp,
+    angle: i32,
+    after_rotation: bool,
+    cost: Cost,
+    parent: Option<usize>,
+    arrived_by: Option<Move>,
+    /// The rotational push points here, counter-clockwise and clockwise, once asked for.
+    rotation_points: [OnceCell<RotationPushPoints>; 2],
+}
+
+impl Node {
+    fn new(grasp: PlanarGrasp, angle: i32, after_rotation: bool, cost: Cost, parent: Option<usize>, arrived_by: Option<Move>) -> Self {
+        Self { grasp, angle, after_rotation, cost, parent, arrived_by, rotation_points: [OnceCell::new(), OnceCell::new()] }
+    }
+}
+
+#[derive(Debug)]
+enum Entry {
+    /// A configuration reached by a checked edge, waiting to be expanded.
+    Arrival(Node),
+    /// An edge from an expanded node, not yet checked.
+    Rotation { from: usize, rotation: f64, angle: i32 },
+    Translation { from: usize, direction: Vector2<f64> },
+}
+
+struct Queued {
+    priority: Cost,
+    order: u64,
+    entry: Entry,
+}
+
+impl PartialEq for Queued {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Queued {}
+impl PartialOrd for Queued {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Queued {
+    /// Reversed, so the max-heap pops the cheapest first; ties in insertion order.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.priority.cmp(&self.priority).then(other.order.cmp(&self.order))
+    }
+}
+
+struct Search<'c, 'a> {
+    context: &'c PlanningContext<'a>,
+    goal: PlanarGrasp,
+    tolerance: Tolerance,
+    nodes: Vec<Node>,
+    closed: HashMap<Key, usize>,
+    queue: BinaryHeap<Queued>,
+    order: u64,
+    angle_steps: i32,
+}
+
+/// Runs the lattice search from `initial` to `goal` (module docs), expanding at most `budget`
+/// configurations.
+pub(super) fn lattice_search(
+    context: &PlanningContext<'_>,
+    initial: &PlanarGrasp,
+    goal: &PlanarGrasp,
+    tolerance: &Tolerance,
+    budget: usize,
+) -> SearchResult {
+    let mut search = Search {
+        context,
+        goal: *goal,
+        tolerance: *tolerance,
+        nodes: Vec::new(),
+        closed: HashMap::new(),
+        queue: BinaryHeap::new(),
+        order: 0,
+        angle_steps: (std::f64::consts::PI / context.config.r_delta).floor() as i32,
+    };
+    let angle = search.angle_key_of(initial.angle).unwrap_or(START_ANGLE);
+    let start = Node::new(*initial, angle, false, Cost { pushes: 0, length: 0.0, turn: 0.0 }, None, None);
+    search.push_arrival(start);
+    let mut expanded = 0;
+    let mut closest = (f64::INFINITY, *initial);
+    while let Some(Queued { entry, .. }) = search.queue.pop() {
+        match entry {
+            Entry::Arrival(node) => {
+                let key = search.key_of(&node);
+                if search.closed.contains_key(&key) {
+                    continue;
+                }
+                if expanded >= budget {
+                    return SearchResult { plan: None, expanded, exhausted: false, closest: closest.1 };
+                }
+                expanded += 1;
+                let distance = search.distance_to_goal(&node.grasp);
+                if distance < closest.0 {
+                    closest = (distance, node.grasp);
+                }
+                let reached = search.tolerance.reached(&node.grasp, &search.goal);
+                let index = search.nodes.len();
+                search.closed.insert(key, index);
+                search.nodes.push(node);
+                if reached {
+                    return SearchResult { plan: Some(search.sequences(index)), expanded, exhausted: false, closest: closest.1 };
+                }
+                search.expand(index);
+            }
+            Entry::Rotation { from, rotation, angle } => search.take_rotation(from, rotation, angle),
+            Entry::Translation { from, direction } => search.take_translation(from, &direction),
+        }
+    }
+    SearchResult { plan: None, expanded, exhausted: true, closest: closest.1 }
+}
+
+impl Search<'_, '_> {
+    /// The lattice index of `angle` (α_d + k r_Δ), if it is on the lattice.
+    fn angle_key_of(&self, angle: f64) -> Option<i32> {
+        let k = (wrap_angle(angle - self.goal.angle) / self.context.config.r_delta).round() as i32;
+        (wrap_angle(self.lattice_angle(k) - angle).abs() < 1e-9).then_some(k)
+    }
+
+    fn lattice_angle(&self, k: i32) -> f64 {
+        wrap_angle(self.goal.angle + k as f64 * self.context.config.r_delta)
+    }
+
+    fn key_of(&self, node: &Node) -> Key {
+        let t = self.context.config.t_delta;
+        let cell = ((node.grasp.contact.x / t).round() as i64, (node.grasp.contact.y / t).round() as i64);
+        let last = match &node.arrived_by {
+            None => LastPush::None,
+            Some(Move::Rotation(..)) => LastPush::Rotation,
+            Some(Move::Translation(steps)) => {
+                let d = steps[0].0;
+                LastPush::Translation((d.y.atan2(d.x) / (0.5 * self.context.config.r_delta)).round() as i32)
+            }
+        };
+        Key { cell, angle: node.angle, last }
+    }
+
+    /// How far a configuration is from the goal, angle weighted by the finger's length.
+    fn distance_to_goal(&self, grasp: &PlanarGrasp) -> f64 {
+        (grasp.contact - self.goal.contact).norm()
+            + wrap_angle(grasp.angle - self.goal.angle).abs() * self.context.config.finger_length
+    }
+
+    /// The admissible estimate of the pushes left.
+    fn pushes_left(&self, grasp: &PlanarGrasp) -> u32 {
+        u32::from(!self.tolerance.position_reached(grasp, &self.goal))
+            + u32::from(!self.tolerance.angle_reached(grasp.angle, self.goal.angle))
+    }
+
+    fn enqueue(&mut self, priority: Cost, entry: Entry) {
+        self.order += 1;
+        self.queue.push(Queued { priority, order: self.order, entry });
+    }
+
+    /// The admissible estimate of the path length left: the distance to the goal area.
+    fn length_left(&self, grasp: &PlanarGrasp) -> f64 {
+        ((grasp.contact - self.goal.contact).norm() - self.tolerance.position).max(0.0)
+    }
+
+    fn push_arrival(&mut self, node: Node) {
+        let priority = Cost {
+            pushes: node.cost.pushes + self.pushes_left(&node.grasp),
+            length: node.cost.length + self.length_left(&node.grasp),
+            turn: node.cost.turn,
+        };
+        self.enqueue(priority, Entry::Arrival(node));
+    }
+
+    /// Queues every edge of an expanded node, unchecked.
+    fn expand(&mut self, index: usize) {
+        let node = &self.nodes[index];
+        let (grasp, cost, after_rotation, angle) = (node.grasp, node.cost, node.after_rotation, node.angle);
+        let position_left = u32::from(!self.tolerance.position_reached(&grasp, &self.goal));
+        // Every edge's arrivals are at least this far from the goal area, by the triangle
+        // inequality: a lower bound on their length estimate.
+        let cost = Cost { length: cost.length + self.length_left(&grasp), ..cost };
+        if !after_rotation {
+            let free = self.context.finger.free_rotations(&self.context.slice, &grasp);
+            for k in -self.angle_steps..=self.angle_steps {
+                if k == angle {
+                    continue;
+                }
+                let rotation = wrap_angle(self.lattice_angle(k) - grasp.angle);
+                if rotation.abs() < 1e-12 {
+                    continue;
+                }
+                if !free.allows(rotation) {
+                    self.context.tally.borrow_mut().add(Rule::SweepCollides);
+                    continue;
+                }
+                let priority = Cost { pushes: cost.pushes + 1 + position_left, turn: cost.turn + rotation.abs(), ..cost };
+                self.enqueue(priority, Entry::Rotation { from: index, rotation, angle: k });
+            }
+        }
+        let angle_left = u32::from(!self.tolerance.angle_reached(grasp.angle, self.goal.angle));
+        let to_goal = self.goal.contact - grasp.contact;
+        let towards = to_goal.try_normalize(1e-9).unwrap_or_else(|| grasp.finger_direction());
+        let previous = match &self.nodes[index].arrived_by {
+            Some(Move::Translation(steps)) => steps.first().map(|(t, _)| *t),
+            _ => None,
+        };
+        for direction in self.context.candidate_directions(&grasp.contact, &towards) {
+            // Going on along the last push's direction is that push, made longer.
+            if previous.is_some_and(|t| angle_between(&t, &direction) < 1e-9) {
+                continue;
+            }
+            let priority = Cost { pushes: cost.pushes + 1 + angle_left, ..cost };
+            self.enqueue(priority, Entry::Translation { from: index, direction });
+        }
+    }
+
+    /// A rotation edge (its sector was checked when it was queued): its push point.
+    fn take_rotation(&mut self, from: usize, rotation: f64, angle: i32) {
+        let context = self.context;
+        let node = &self.nodes[from];
+        let (grasp, cost) = (node.grasp, node.cost);
+        let sense = usize::from(rotation < 0.0);
+        let points = node.rotation_points[sense].get_or_init(|| context.rotation_push_points(&grasp, rotation.signum(), 0));
+        let Ok(push) = context.rejected(context.admitted_rotation_push(&grasp, rotation, points)) else { return };
+        let turned = PlanarGrasp::new(grasp.contact, grasp.angle + rotation);
+        let cost = Cost { pushes: cost.pushes + 1, turn: cost.turn + rotation.abs(), ..cost };
+        self.push_arrival(Node::new(turned, angle, true, cost, Some(from), Some(Move::Rotation(rotation, push))));
+    }
+
+    /// Walks along `direction` in steps of t_Δ while each step's push is feasible and its segment
+    /// admissible; every configuration on the way is an arrival of the same push.
+    fn take_translation(&mut self, from: usize, direction: &Vector2<f64>) {
+        let (grasp, cost, angle) = (self.nodes[from].grasp, self.nodes[from].cost, self.nodes[from].angle);
+        let context = self.context;
+        let t_delta = context.config.t_delta;
+        let to_goal = self.goal.contact - grasp.contact;
+        let towards_goal = to_goal.try_normalize(1e-9).is_some_and(|u| angle_between(&u, direction) < 1e-9);
+        let max_steps = context.config.max_iterations;
+        let mut steps: Vec<(Vector2<f64>, PushPoint)> = Vec::new();
+        let mut contact = grasp.contact;
+        let mut length = 0.0;
+        for _ in 0..max_steps {
+            let here = PlanarGrasp::new(contact, grasp.angle);
+            let step_length = if towards_goal { t_delta.min((self.goal.contact - contact).norm()) } else { t_delta };
+            if step_length < 1e-9 {
+                break;
+            }
+            let next = contact + direction * step_length;
+            let checked = context
+                .translation_push(&here, direction)
+                .and_then(|push| context.segment_admissible(&contact, &next, grasp.angle).map(|()| push).map_err(Rejection::by));
+            let push = match checked {
+                Ok(push) => push,
+                Err(rejection) => {
+                    if steps.is_empty() {
+                        context.tally.borrow_mut().add(rejection.rule);
+                    }
+                    break;
+                }
+            };
+            steps.push((next - contact, push));
+            contact = next;
+            length += step_length;
+            let arrival_cost = Cost { pushes: cost.pushes + 1, length: cost.length + length, ..cost };
+            let arrival = Node::new(
+                PlanarGrasp::new(contact, grasp.angle),
+                angle,
+                false,
+                arrival_cost,
+                Some(from),
+                Some(Move::Translation(steps.clone())),
+            );
+            let reached = self.tolerance.position_reached(&arrival.grasp, &self.goal);
+            self.push_arrival(arrival);
+            if reached && towards_goal {
+                break;
+            }
+        }
+    }
+
+    /// The sequences T, R, P_ct, P_cr of the path to node `index`.
+    fn sequences(&self, index: usize) -> Sequences {
+        let mut moves = Vec::new();
+        let mut at = Some(index);
+        while let Some(i) = at {
+            if let Some(m) = &self.nodes[i].arrived_by {
+                moves.push(m.clone());
+            }
+            at = self.nodes[i].parent;
+        }
+        moves.reverse();
+        let mut trace = Sequences::default();
+        let mut pending: (f64, Option<PushPoint>) = (0.0, None);
+        for m in moves {
+            match m {
+                Move::Rotation(r, push) => pending = (r, Some(push)),
+                Move::Translation(steps) => {
+                    for (t, push) in steps {
+                        trace.rotations.push(pending.0);
+                        trace.rotation_pushes.push(pending.1);
+                        pending = (0.0, None);
+                        trace.translations.push(t);
+                        trace.translation_pushes.push(push);
+                    }
+                }
+            }
+        }
+        trace.rotations.push(pending.0);
+        trace.rotation_pushes.push(pending.1);
+        trace.iterations = self.nodes.len();
+        trace
+    }
+}
