@@ -59,7 +59,7 @@ fn cycle(lab: &Looked, mut estimator: GraspEstimator, replan: bool) -> usize {
         coverage: Coverage::Partial,
         initial,
         goal: Goal { contact: GoalContact::Contact(lab.task.goal_contact_object), angle: goal_angle },
-        avoid: &[],
+        admissibility: None,
     };
     in_hand_path(&request, &lab.task.planner).map_or(0, |plan| plan.pushes.len())
 }

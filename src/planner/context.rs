@@ -10,7 +10,7 @@ use super::PlannerConfig;
 use crate::geometry::{angle_of, PlanarGrasp, SlidingPlane};
 use nalgebra::{Vector2, Vector3};
 use std::cell::RefCell;
-use std::collections::BTreeSet;
+use std::collections::BTreeMap;
 
 /// Radius around the current contact that the fingertip test leaves out, metres.
 const START_TOLERANCE: f64 = 0.004;
@@ -64,10 +64,15 @@ impl<'a> PlanningContext<'a> {
     ) -> Self {
         let border: Vec<BorderPoint> =
             slice.border().map(|(point, normal, height)| BorderPoint { point, normal, height }).collect();
-        // Directions quantised to 0.5° so that a straight face contributes one candidate.
+        // Directions quantised to 0.5°, so that a straight face contributes one candidate; a
+        // normal that fewer than three border cells share lies on a curved border, whose pushes
+        // the directions towards its facing border points cover.
         let quantum = 0.5f64.to_radians();
-        let keys: BTreeSet<i64> = border.iter().map(|b| (angle_of(&b.normal) / quantum).round() as i64).collect();
-        let normal_directions = keys.into_iter().map(|k| k as f64 * quantum).collect();
+        let mut shared: BTreeMap<i64, usize> = BTreeMap::new();
+        for b in &border {
+            *shared.entry((angle_of(&b.normal) / quantum).round() as i64).or_default() += 1;
+        }
+        let normal_directions = shared.into_iter().filter(|&(_, n)| n >= 3).map(|(k, _)| k as f64 * quantum).collect();
         let pusher_side_plane = config
             .pusher_side
             .map(|s| plane.project_direction(&Vector3::from(s)))

@@ -239,7 +239,9 @@ impl PlanningContext<'_> {
     /// border normals' directions (so that a push aligned with a face is not lost to the
     /// discretisation), and the directions towards border points whose normal passes (within η)
     /// through the contact (on curved borders these are the only feasible pushes, and they are
-    /// narrow).
+    /// narrow), one per heading bin of r_Δ / 2 (the nearest to `towards`): the lattice search
+    /// tells headings apart at that resolution, and a curved border otherwise gives one
+    /// direction per border cell.
     pub fn candidate_directions(&self, contact: &Vector2<f64>, towards: &Vector2<f64>) -> Vec<Vector2<f64>> {
         let steps = (std::f64::consts::PI / self.config.r_delta).floor() as i32;
         let mut candidates: Vec<(f64, Vector2<f64>)> = (-steps..=steps)
@@ -252,11 +254,19 @@ impl PlanningContext<'_> {
             let n = unit_at(a);
             (angle_between(&n, towards), n)
         }));
-        candidates.extend(self.border.iter().filter_map(|b| {
-            let d = (b.point - contact).try_normalize(1e-9)?;
-            let facing = b.normal.dot(&d) > 0.0 && Self::misalignment(&b.normal, &d) <= self.config.eta;
-            facing.then(|| (angle_between(&d, towards), d))
-        }));
+        let mut facing: Vec<(f64, Vector2<f64>)> = self
+            .border
+            .iter()
+            .filter_map(|b| {
+                let d = (b.point - contact).try_normalize(1e-9)?;
+                let facing = b.normal.dot(&d) > 0.0 && Self::misalignment(&b.normal, &d) <= self.config.eta;
+                facing.then(|| (angle_between(&d, towards), d))
+            })
+            .collect();
+        facing.sort_by(|a, b| a.0.total_cmp(&b.0).then(cross2(&a.1, towards).total_cmp(&cross2(&b.1, towards))));
+        let bin = 0.5 * self.config.r_delta;
+        let mut bins = std::collections::HashSet::new();
+        candidates.extend(facing.into_iter().filter(|(_, d)| bins.insert((d.y.atan2(d.x) / bin).round() as i64)));
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(cross2(&a.1, towards).total_cmp(&cross2(&b.1, towards))));
         candidates.dedup_by(|a, b| angle_between(&a.1, &b.1) < 1e-12);
         candidates.into_iter().map(|(_, d)| d).collect()
