@@ -53,7 +53,7 @@ impl Default for PlannerConfig {
             r_delta: 0.17,
             t_delta: 0.01,
             max_iterations: 100,
-            max_graph_expansions: 4_000,
+            max_graph_expansions: 10_000,
             max_contact_distance: 0.05,
             finger_length: 0.0522,
             finger_width: 0.0212,

@@ -80,9 +80,10 @@ fn oracle_reaches(context: &PlanningContext<'_>, config: &PlannerConfig, start: 
     false
 }
 
-/// A coarse lattice, so the oracle stays small: r_Δ = 0.5 rad (13 angles), t_Δ = 10 mm.
+/// A coarse lattice, so the oracle stays small: r_Δ = 0.5 rad (13 angles), t_Δ = 10 mm; and a
+/// budget the search never meets, so that each verdict is the exhausted lattice's.
 fn coarse() -> PlannerConfig {
-    PlannerConfig { r_delta: 0.5, ..PlannerConfig::default() }
+    PlannerConfig { r_delta: 0.5, max_graph_expansions: usize::MAX, ..PlannerConfig::default() }
 }
 
 #[test]

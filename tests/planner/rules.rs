@@ -151,7 +151,8 @@ fn a_rotation_whose_sector_hits_the_object_is_refused() {
 fn the_fingertip_never_slides_into_a_wall() {
     // A plate with a 15 mm high ridge across x = 0.03 for y ≥ −0.06 (plane y = −object y).
     let cloud = boxes_cloud(&[([0.0, 0.0, 0.0], [0.1, 0.1, 0.005]), ([0.03, 0.02, 0.0125], [0.004, 0.08, 0.0075])]);
-    let config = PlannerConfig::default();
+    // The detour takes 13,094 configurations, more than the default budget of 10,000.
+    let config = PlannerConfig { max_graph_expansions: 50_000, ..PlannerConfig::default() };
     let grasp = top_grasp(0.0, 0.0, 0.005, FRAC_PI_2);
     let mut planner = Planner::new(cloud.clone(), Coverage::Full, config.clone()).unwrap();
     let context = planner.context(&grasp.contact, &grasp.closing_axis).unwrap();
