@@ -6,9 +6,10 @@
 //!   mesh cloud and on the partial view a camera above sees;
 //! - `replan/{full_mesh,partial_view}`: a plan from half-way with the planner's structures kept,
 //!   as the closed loop re-plans after each push;
-//! - `replan_after_view/partial_view`: a second view fused into the model, the kept index
+//! - `replan_after_view/fused_views`: a second view fused into a model of one, the kept index
 //!   updated, and a plan;
-//! - `graph/partial_view`: a task the greedy Algorithm 3 fails on, planned by the lattice search.
+//! - `graph/fused_view`: a task the greedy Algorithm 3 fails on, planned by the lattice search on
+//!   the model of one view.
 //!
 //! `cargo bench --bench planner`; `tools/bench_planner_baseline.sh` runs the planner of another
 //! commit on the same tasks for the before/after ratios of `BENCHMARKS.md`.
@@ -40,14 +41,14 @@ const DETOUR_OFFSET: [f64; 2] = [0.04, 0.03];
 const DETOUR_ANGLE: f64 = -2.0;
 
 /// The points a camera far along `towards` sees: those whose ray that way leaves the mesh
-/// unobstructed.
-fn seen_from(mesh: &TriMesh, cloud: &PointCloud, towards: Vector3<f64>) -> PointCloud {
+/// unobstructed (with `facing`, only those whose normal faces the camera).
+fn seen_from(mesh: &TriMesh, cloud: &PointCloud, towards: Vector3<f64>, facing: bool) -> PointCloud {
     let identity = nalgebra::Isometry3::identity();
     let towards = towards.normalize();
     cloud
         .filtered(|i, p| {
-            let facing = cloud.normals().is_none_or(|n| n[i].dot(&towards) > 0.0);
-            facing && !mesh.intersects_ray(&identity, &Ray::new(p + towards * 1e-4, towards), 1.0)
+            let faces = !facing || cloud.normals().is_none_or(|n| n[i].dot(&towards) > 0.0);
+            faces && !mesh.intersects_ray(&identity, &Ray::new(p + towards * 1e-4, towards), 1.0)
         })
         .expect("the hammer is visible")
 }
@@ -93,8 +94,11 @@ fn bench_planner(c: &mut Criterion) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/ycb/048_hammer.stl");
     let mesh = load_mesh(&path, 1.0).expect("the shipped hammer mesh");
     let full = Arc::new(sample_surface(&mesh, &MeshSampling::default()).expect("samples"));
-    let above = seen_from(&mesh, &full, Vector3::z());
-    let oblique = seen_from(&mesh, &full, Vector3::new(0.5, -0.3, 1.0));
+    // The partial view of the earlier benchmark (every sample with a free ray upwards), and two
+    // views fused as the loop fuses them (normals facing the camera, voxel-downsampled).
+    let partial = Arc::new(seen_from(&mesh, &full, Vector3::z(), false));
+    let above = seen_from(&mesh, &full, Vector3::z(), true);
+    let oblique = seen_from(&mesh, &full, Vector3::new(0.5, -0.3, 1.0), true);
     let mut fused = FusedModel::new(FusionConfig::default()).expect("fusion");
     fused.integrate(&above).expect("the first view");
     let first_view = Arc::new(fused.to_cloud().expect("a model"));
@@ -111,7 +115,7 @@ fn bench_planner(c: &mut Criterion) {
 
     let mut group = c.benchmark_group("in_hand_path");
     group.sample_size(20);
-    for (name, cloud, coverage) in [("full_mesh", &full, Coverage::Full), ("partial_view", &first_view, Coverage::Partial)] {
+    for (name, cloud, coverage) in [("full_mesh", &full, Coverage::Full), ("partial_view", &partial, Coverage::Partial)] {
         let fresh = || Planner::new(cloud.clone(), coverage, lab.planner.clone()).expect("a planner");
         let found = fresh().plan(&plan).expect("the hammer task plans");
         assert_eq!(found.search, SearchKind::Greedy);
@@ -123,7 +127,7 @@ fn bench_planner(c: &mut Criterion) {
     }
     let mut kept = Planner::new(first_view.clone(), Coverage::Partial, lab.planner.clone()).expect("a planner");
     kept.plan(&plan).expect("plans");
-    group.bench_function("replan_after_view/partial_view", |b| {
+    group.bench_function("replan_after_view/fused_views", |b| {
         b.iter_batched(
             || kept.clone(),
             |mut planner| {
@@ -135,7 +139,7 @@ fn bench_planner(c: &mut Criterion) {
     });
     let found = kept.plan(&detour).expect("the detour plans");
     assert_eq!(found.search, SearchKind::Graph, "the greedy fails on the detour task");
-    group.bench_function("graph/partial_view", |b| b.iter(|| kept.plan(black_box(&detour))));
+    group.bench_function("graph/fused_view", |b| b.iter(|| kept.plan(black_box(&detour))));
     group.finish();
 }
 

@@ -11,10 +11,12 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 out=$(mktemp -d)
 worktree=$out/base
 git -C "$root" worktree add --detach "$worktree" "$base" >/dev/null
-trap 'git -C "$root" worktree remove --force "$worktree"; rm -rf "$out"' EXIT
+trap 'git -C "$root" worktree remove --force "$worktree" 2>/dev/null; rm -rf "$out"' EXIT
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$root/target}
-(cd "$worktree" && CRITERION_HOME=$out/before cargo bench --quiet --bench planner >/dev/null)
-(cd "$root" && CRITERION_HOME=$out/after cargo bench --quiet --bench planner >/dev/null)
+# Both builds share the target directory and the crate's file names, and cargo's freshness check
+# can take one checkout's build for the other's: the crate is cleaned before each build.
+(cd "$worktree" && cargo clean --quiet --release -p inhand && CRITERION_HOME=$out/before cargo bench --quiet --bench planner >/dev/null)
+(cd "$root" && cargo clean --quiet --release -p inhand && CRITERION_HOME=$out/after cargo bench --quiet --bench planner >/dev/null)
 python3 - "$out/before" "$out/after" "$base" <<'EOF'
 import json, sys
 from pathlib import Path

@@ -79,6 +79,13 @@ impl PlanningContext<'_> {
     /// admits d within η, the point is clear of the gripper, the pusher can get to it, and the
     /// caller admits a push of t_Δ from there.
     pub fn translation_push(&self, grasp: &PlanarGrasp, d: &Vector2<f64>) -> Result<PushPoint, Rejection> {
+        let point = self.translation_push_point(grasp, d)?;
+        self.admit_translation(grasp, &point, d)?;
+        Ok(point)
+    }
+
+    /// [`Self::translation_push`] without asking the caller: the object's own rules.
+    pub(super) fn translation_push_point(&self, grasp: &PlanarGrasp, d: &Vector2<f64>) -> Result<PushPoint, Rejection> {
         let exit = self.slice.footprint_exit(&grasp.contact, d).ok_or(Rule::NoBorder)?;
         let (n, height) = self.slice.surface_at(&exit).ok_or(Rule::NoBorder)?;
         if n.dot(d) <= 0.0 {
@@ -99,8 +106,12 @@ impl PlanningContext<'_> {
             direction_plane: -d,
             normal_plane: n,
         };
-        self.admit(grasp, &point, PushMotion::Translation(d * self.config.t_delta))?;
         Ok(point)
+    }
+
+    /// The caller's say on a translational push of t_Δ along `d` from `point` at `grasp`.
+    pub(super) fn admit_translation(&self, grasp: &PlanarGrasp, point: &PushPoint, d: &Vector2<f64>) -> Result<(), Rejection> {
+        self.admit(grasp, point, PushMotion::Translation(d * self.config.t_delta))
     }
 
     /// The rotational push point for a finger rotation `rotation` at `grasp` (section III-E-2,

@@ -28,6 +28,7 @@ use super::Sequences;
 use crate::geometry::{angle_between, wrap_angle, PlanarGrasp, Tolerance};
 use nalgebra::Vector2;
 use std::cell::OnceCell;
+use std::rc::Rc;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
@@ -88,6 +89,17 @@ enum Move {
     Translation(Vec<(Vector2<f64>, PushPoint)>),
 }
 
+/// The steps of one translation edge, whose pushes the caller (the arm's reach: the costly
+/// check) is asked about only when an arrival on the edge is taken from the queue: most
+/// arrivals never are. Each step's answer is kept for the later arrivals of the same edge.
+#[derive(Debug)]
+struct Walk {
+    direction: Vector2<f64>,
+    /// The grasp before each step and its push.
+    steps: Vec<(PlanarGrasp, PushPoint)>,
+    admitted: Vec<OnceCell<bool>>,
+}
+
 #[derive(Debug)]
 struct Node {
     grasp: PlanarGrasp,
@@ -108,8 +120,9 @@ impl Node {
 
 #[derive(Debug)]
 enum Entry {
-    /// A configuration reached by a checked edge, waiting to be expanded.
-    Arrival(Node),
+    /// A configuration reached by a checked edge (its first `steps` steps of `walk`, when a
+    /// translation, still to be admitted by the caller), waiting to be expanded.
+    Arrival(Node, Option<(Rc<Walk>, usize)>),
     /// An edge from an expanded node, not yet checked.
     Rotation { from: usize, rotation: f64, angle: i32 },
     Translation { from: usize, direction: Vector2<f64> },
@@ -171,15 +184,20 @@ pub(super) fn lattice_search(
     };
     let angle = search.angle_key_of(initial.angle).unwrap_or(START_ANGLE);
     let start = Node::new(*initial, angle, false, Cost { pushes: 0, length: 0.0, turn: 0.0 }, None, None);
-    search.push_arrival(start);
+    search.push_arrival(start, None);
     let mut expanded = 0;
     let mut closest = (f64::INFINITY, *initial);
     while let Some(Queued { entry, .. }) = search.queue.pop() {
         match entry {
-            Entry::Arrival(node) => {
+            Entry::Arrival(node, walk) => {
                 let key = search.key_of(&node);
                 if search.closed.contains_key(&key) {
                     continue;
+                }
+                if let Some((walk, steps)) = walk {
+                    if !search.admitted(&walk, steps) {
+                        continue;
+                    }
                 }
                 if expanded >= budget {
                     return SearchResult { plan: None, expanded, exhausted: false, closest: closest.1 };
@@ -252,13 +270,24 @@ impl Search<'_, '_> {
         ((grasp.contact - self.goal.contact).norm() - self.tolerance.position).max(0.0)
     }
 
-    fn push_arrival(&mut self, node: Node) {
+    fn push_arrival(&mut self, node: Node, walk: Option<(Rc<Walk>, usize)>) {
         let priority = Cost {
             pushes: node.cost.pushes + self.pushes_left(&node.grasp),
             length: node.cost.length + self.length_left(&node.grasp),
             turn: node.cost.turn,
         };
-        self.enqueue(priority, Entry::Arrival(node));
+        self.enqueue(priority, Entry::Arrival(node, walk));
+    }
+
+    /// Whether the caller admits the first `steps` steps of `walk` (asked once per step).
+    fn admitted(&self, walk: &Walk, steps: usize) -> bool {
+        let context = self.context;
+        (0..steps).all(|i| {
+            *walk.admitted[i].get_or_init(|| {
+                let (grasp, point) = &walk.steps[i];
+                context.rejected(context.admit_translation(grasp, point, &walk.direction)).is_ok()
+            })
+        })
     }
 
     /// Queues every edge of an expanded node, unchecked.
@@ -314,22 +343,22 @@ impl Search<'_, '_> {
         let Ok(push) = context.rejected(context.admitted_rotation_push(&grasp, rotation, points)) else { return };
         let turned = PlanarGrasp::new(grasp.contact, grasp.angle + rotation);
         let cost = Cost { pushes: cost.pushes + 1, turn: cost.turn + rotation.abs(), ..cost };
-        self.push_arrival(Node::new(turned, angle, true, cost, Some(from), Some(Move::Rotation(rotation, push))));
+        self.push_arrival(Node::new(turned, angle, true, cost, Some(from), Some(Move::Rotation(rotation, push))), None);
     }
 
     /// Walks along `direction` in steps of t_Δ while each step's push is feasible and its segment
-    /// admissible; every configuration on the way is an arrival of the same push.
+    /// admissible; every configuration on the way is an arrival of the same push. The caller's
+    /// say on the steps' pushes is asked when an arrival is taken from the queue.
     fn take_translation(&mut self, from: usize, direction: &Vector2<f64>) {
         let (grasp, cost, angle) = (self.nodes[from].grasp, self.nodes[from].cost, self.nodes[from].angle);
         let context = self.context;
         let t_delta = context.config.t_delta;
         let to_goal = self.goal.contact - grasp.contact;
         let towards_goal = to_goal.try_normalize(1e-9).is_some_and(|u| angle_between(&u, direction) < 1e-9);
-        let max_steps = context.config.max_iterations;
-        let mut steps: Vec<(Vector2<f64>, PushPoint)> = Vec::new();
+        let mut steps: Vec<(PlanarGrasp, PushPoint)> = Vec::new();
+        let mut ends: Vec<Vector2<f64>> = Vec::new();
         let mut contact = grasp.contact;
-        let mut length = 0.0;
-        for _ in 0..max_steps {
+        for _ in 0..context.config.max_iterations {
             let here = PlanarGrasp::new(contact, grasp.angle);
             let step_length = if towards_goal { t_delta.min((self.goal.contact - contact).norm()) } else { t_delta };
             if step_length < 1e-9 {
@@ -337,7 +366,7 @@ impl Search<'_, '_> {
             }
             let next = contact + direction * step_length;
             let checked = context
-                .translation_push(&here, direction)
+                .translation_push_point(&here, direction)
                 .and_then(|push| context.segment_admissible(&contact, &next, grasp.angle).map(|()| push).map_err(Rejection::by));
             let push = match checked {
                 Ok(push) => push,
@@ -348,23 +377,31 @@ impl Search<'_, '_> {
                     break;
                 }
             };
-            steps.push((next - contact, push));
+            steps.push((here, push));
+            ends.push(next);
             contact = next;
-            length += step_length;
+            if towards_goal && self.tolerance.position_reached(&PlanarGrasp::new(contact, grasp.angle), &self.goal) {
+                break;
+            }
+        }
+        let admitted = (0..steps.len()).map(|_| OnceCell::new()).collect();
+        let walk = Rc::new(Walk { direction: *direction, steps, admitted });
+        let mut length = 0.0;
+        let mut start = grasp.contact;
+        for (i, end) in ends.iter().enumerate() {
+            length += (end - start).norm();
+            start = *end;
+            let moves = walk.steps[..=i].iter().zip(&ends).map(|((before, push), end)| (end - before.contact, *push)).collect();
             let arrival_cost = Cost { pushes: cost.pushes + 1, length: cost.length + length, ..cost };
             let arrival = Node::new(
-                PlanarGrasp::new(contact, grasp.angle),
+                PlanarGrasp::new(*end, grasp.angle),
                 angle,
                 false,
                 arrival_cost,
                 Some(from),
-                Some(Move::Translation(steps.clone())),
+                Some(Move::Translation(moves)),
             );
-            let reached = self.tolerance.position_reached(&arrival.grasp, &self.goal);
-            self.push_arrival(arrival);
-            if reached && towards_goal {
-                break;
-            }
+            self.push_arrival(arrival, Some((walk.clone(), i + 1)));
         }
     }
 

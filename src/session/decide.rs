@@ -5,7 +5,8 @@
 use super::task::{predicted_object_in_fingertip, Task};
 use super::SessionConfig;
 use crate::control::{DualArmModel, JointVector, RobotConfig};
-use crate::geometry::Pose;
+use crate::geometry::{Pose, Tolerance};
+use crate::perception::GraspEstimate;
 use super::reach::ArmReach;
 use crate::planner::{Goal, GoalContact, Plan, PlanTask, Planner, Push, PushMotion};
 use crate::record::Verdict;
@@ -19,6 +20,7 @@ pub(super) fn replan(
     task: &Task,
     planner: &mut Planner,
     object_in_fingertip: &Pose,
+    tolerance: Tolerance,
     reach: &ArmReach<'_>,
     pusher_side: Option<[f64; 3]>,
 ) -> Result<std::result::Result<Plan, Verdict>> {
@@ -26,7 +28,7 @@ pub(super) fn replan(
     let plan_task = PlanTask {
         initial,
         goal: Goal { contact: GoalContact::Contact(task.goal_contact_object), angle: goal_angle },
-        tolerance: None,
+        tolerance: Some(tolerance),
         pusher_side,
         admissibility: Some(reach),
     };
@@ -44,6 +46,17 @@ pub(super) fn replan(
         Err(Error::InvalidGrasp(_)) => Ok(Err(Verdict::ObjectLost)),
         Err(e) => Err(e),
     }
+}
+
+/// The tolerances the loop stops at for an estimate: δ and r_Δ / 2 less `stop_margin_sigmas`
+/// times the larger of the estimate's uncertainty and its floor, in position and in angle. The
+/// planner plans to the same test, so that a plan ends where the loop will call the grasp
+/// reached (a plan to wider tolerances could be empty for a grasp the loop calls not reached).
+pub(super) fn stop_tolerance(config: &SessionConfig, task: &Task, grasp: &GraspEstimate) -> Tolerance {
+    let sigmas = config.stop_margin_sigmas;
+    let position = grasp.position_sigma_m.max(config.min_position_uncertainty_m) * sigmas;
+    let angle = grasp.angle_sigma_rad.max(config.min_angle_uncertainty_rad) * sigmas;
+    task.tolerance_with_margin(position, angle)
 }
 
 /// The planner settings the loop plans with: δ reduced to the tolerance the loop stops at (a

@@ -11,6 +11,8 @@ use crate::control::{
 use crate::geometry::{unit_at, PlanarGrasp, Pose, SlidingPlane};
 use crate::planner::{CandidatePush, PushAdmissibility, PushMotion};
 use nalgebra::Point3;
+use std::cell::RefCell;
+use std::collections::HashMap;
 
 /// Radius around a push point found unreachable in which no push is planned again, metres.
 pub const AVOID_RADIUS: f64 = 0.03;
@@ -25,6 +27,7 @@ pub struct ArmReach<'a> {
     fingertip_in_world: Pose,
     avoid: &'a [Point3<f64>],
     ik: IkConfig,
+    answers: RefCell<HashMap<[i64; 7], Result<(), String>>>,
 }
 
 impl<'a> ArmReach<'a> {
@@ -42,11 +45,32 @@ impl<'a> ArmReach<'a> {
             Arm::Left => fingers[0],
             Arm::Right => fingers[1],
         };
-        Self { model, robot, joints: *joints, pusher_finger, fingertip_in_world, avoid, ik: IkConfig::default() }
+        Self {
+            model,
+            robot,
+            joints: *joints,
+            pusher_finger,
+            fingertip_in_world,
+            avoid,
+            ik: IkConfig::default(),
+            answers: RefCell::new(HashMap::new()),
+        }
     }
 
-    /// Whether the pushing arm reaches `pose_in_fingertip` (P in F).
+    /// Whether the pushing arm reaches `pose_in_fingertip` (P in F). Answers are kept per pose:
+    /// the search asks again for the same approach pose (every rotation from one configuration
+    /// tries the same push points first).
     fn reaches(&self, pose_in_fingertip: &Pose) -> Result<(), String> {
+        let key = pose_key(pose_in_fingertip);
+        if let Some(answer) = self.answers.borrow().get(&key) {
+            return answer.clone();
+        }
+        let answer = self.solve(pose_in_fingertip);
+        self.answers.borrow_mut().insert(key, answer.clone());
+        answer
+    }
+
+    fn solve(&self, pose_in_fingertip: &Pose) -> Result<(), String> {
         let arm = self.robot.grasping_arm.other();
         let target = self.fingertip_in_world * pose_in_fingertip;
         let tool = self.model.pusher_in_flange(self.pusher_finger);
@@ -79,6 +103,14 @@ impl PushAdmissibility for ArmReach<'_> {
         self.reaches(&command.approach_pose(self.robot.push.approach_distance)).map_err(|why| format!("approach: {why}"))?;
         self.reaches(&command.end_pose()).map_err(|why| format!("push end: {why}"))
     }
+}
+
+/// A pose to 0.1 µm and 1e-9 of its unit quaternion: equal keys are the same pose.
+fn pose_key(pose: &Pose) -> [i64; 7] {
+    let t = pose.translation.vector;
+    let q = pose.rotation.coords;
+    let at = |v: f64, scale: f64| (v * scale).round() as i64;
+    [at(t.x, 1e7), at(t.y, 1e7), at(t.z, 1e7), at(q.x, 1e9), at(q.y, 1e9), at(q.z, 1e9), at(q.w, 1e9)]
 }
 
 /// The object's pose in F when the fingertip is at the planar grasp `grasp` of `plane`.

@@ -95,7 +95,8 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
                 let avoid: Vec<Point3<f64>> = record.avoided.iter().map(|p| Point3::from(*p)).collect();
                 let side = decide::pusher_side_object(&model, robot, &joints, fingers, &object_in_fingertip);
                 let reach = ArmReach::new(&model, robot, &joints, fingers, &avoid);
-                if let Ok(plan) = decide::replan(&task, planning.planner()?, &object_in_fingertip, &reach, side)? {
+                let tolerance = decide::stop_tolerance(&config, &task, &estimate.grasp);
+                if let Ok(plan) = decide::replan(&task, planning.planner()?, &object_in_fingertip, tolerance, &reach, side)? {
                     replayed.pushes_planned = plan.pushes.len();
                     replayed.plan_matches = plan.pushes.len() == recorded_plan.pushes.len();
                     if record.push.as_ref().is_some_and(|p| p.executed) && !plan.pushes.is_empty() {

@@ -15,6 +15,7 @@ use crate::control::{
     execute_push, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
 };
 use crate::geometry::{PlanarGrasp, Pose};
+use crate::perception::GraspEstimate;
 use crate::planner::{Plan, Push, PushMotion};
 use crate::record::{
     EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder,
@@ -139,7 +140,7 @@ impl Session<'_> {
             let object_in_fingertip = estimate.grasp.object_in_fingertip;
             let mut avoid: Vec<Point3<f64>> = Vec::new();
             let (plan, push_record) = loop {
-                let plan = match self.plan(&object_in_fingertip, &avoid)? {
+                let plan = match self.plan(&object_in_fingertip, &estimate.grasp, &avoid)? {
                     Ok(plan) => plan,
                     Err(verdict) => {
                         self.record(Some(&estimate), None, None, verdict.as_str())?;
@@ -181,6 +182,8 @@ impl Session<'_> {
             Seen::Stop(verdict) => return Ok(verdict),
         };
         let mut expected = estimate.grasp.object_in_fingertip;
+        // The open loop plans to the tolerances of its one estimate.
+        let first_grasp = estimate.grasp.clone();
         let mut estimate = Some(estimate);
         let mut avoid: Vec<Point3<f64>> = Vec::new();
         let mut plan = None;
@@ -190,7 +193,7 @@ impl Session<'_> {
             self.check_interrupted()?;
             let current = match plan.take() {
                 Some(current) => current,
-                None => match self.plan(&expected, &avoid)? {
+                None => match self.plan(&expected, &first_grasp, &avoid)? {
                     Ok(new_plan) => new_plan,
                     Err(verdict) => {
                         self.record(estimate.take().as_ref(), None, None, verdict.as_str())?;
@@ -272,19 +275,18 @@ impl Session<'_> {
 
     /// The reached test with the estimate's uncertainty taken off the tolerances.
     fn reached(&self, estimate: &Estimate) -> bool {
-        let sigmas = self.config.stop_margin_sigmas;
-        let position = estimate.grasp.position_sigma_m.max(self.config.min_position_uncertainty_m) * sigmas;
-        let angle = estimate.grasp.angle_sigma_rad.max(self.config.min_angle_uncertainty_rad) * sigmas;
-        self.task.reached_with_margin(&estimate.grasp.grasp, position, angle)
+        decide::stop_tolerance(self.config, self.task, &estimate.grasp).reached(&estimate.grasp.grasp, &self.task.goal)
     }
 
-    /// Algorithm 3 from the grasp `object_in_fingertip` on the planning model.
-    fn plan(&mut self, object_in_fingertip: &Pose, avoid: &[Point3<f64>]) -> Result<std::result::Result<Plan, Verdict>> {
+    /// Algorithm 3 from the grasp `object_in_fingertip` on the planning model, to the tolerances
+    /// the loop stops at for `estimate` (the one the grasp comes from, or the open loop's first).
+    fn plan(&mut self, object_in_fingertip: &Pose, estimate: &GraspEstimate, avoid: &[Point3<f64>]) -> Result<std::result::Result<Plan, Verdict>> {
         self.plans += 1;
         let (joints, fingers) = self.joint_state();
         let side = decide::pusher_side_object(&self.model, self.robot_config, &joints, fingers, object_in_fingertip);
         let reach = ArmReach::new(&self.model, self.robot_config, &joints, fingers, avoid);
-        decide::replan(self.task, self.planning.planner()?, object_in_fingertip, &reach, side)
+        let tolerance = decide::stop_tolerance(self.config, self.task, estimate);
+        decide::replan(self.task, self.planning.planner()?, object_in_fingertip, tolerance, &reach, side)
     }
 
     fn joint_state(&self) -> (crate::control::JointVector, [f64; 2]) {

@@ -45,12 +45,16 @@ impl Task {
     /// The reached test of DESIGN with both tolerances reduced by `margin` (the estimate's
     /// uncertainty), so that a stop means the true grasp is there.
     pub fn reached_with_margin(&self, grasp: &PlanarGrasp, position_margin: f64, angle_margin: f64) -> bool {
+        self.tolerance_with_margin(position_margin, angle_margin).reached(grasp, &self.goal)
+    }
+
+    /// δ and r_Δ / 2 of the task, each reduced by its margin (never below zero).
+    pub fn tolerance_with_margin(&self, position_margin: f64, angle_margin: f64) -> Tolerance {
         let tolerance = Tolerance::from_paper(self.planner.delta, self.planner.r_delta);
-        let shrunk = Tolerance {
+        Tolerance {
             position: (tolerance.position - position_margin).max(0.0),
             angle: (tolerance.angle - angle_margin).max(0.0),
-        };
-        shrunk.reached(grasp, &self.goal)
+        }
     }
 
     /// The in-plane position error and the absolute angle error of `grasp` against cd.

@@ -6,3 +6,4 @@ mod oracle;
 mod paper_cases;
 mod properties;
 mod rules;
+mod tolerance;
