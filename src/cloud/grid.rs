@@ -24,20 +24,22 @@ impl SpatialGrid {
     /// Indexes `points` with cubic cells of side `cell_size` (> 0).
     pub fn new(points: &[Point3<f64>], cell_size: f64) -> Self {
         assert!(cell_size > 0.0, "cell size must be positive");
-        let key = |p: &Point3<f64>| Self::key_of(p, cell_size);
-        let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        order.sort_unstable_by_key(|&i| key(&points[i as usize]));
+        // Keys computed once per point, not once per comparison.
+        let mut keyed: Vec<(CellKey, u32)> =
+            points.iter().enumerate().map(|(i, p)| (Self::key_of(p, cell_size), i as u32)).collect();
+        keyed.sort_unstable();
         let mut cells = HashMap::new();
         let mut start = 0usize;
-        while start < order.len() {
-            let k = key(&points[order[start] as usize]);
+        while start < keyed.len() {
+            let k = keyed[start].0;
             let mut end = start + 1;
-            while end < order.len() && key(&points[order[end] as usize]) == k {
+            while end < keyed.len() && keyed[end].0 == k {
                 end += 1;
             }
             cells.insert(k, (start as u32, end as u32));
             start = end;
         }
+        let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
         let sorted = order.iter().map(|&i| points[i as usize]).collect();
         Self { cell_size, cells, order, sorted }
     }
