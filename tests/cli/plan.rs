@@ -83,3 +83,54 @@ fn a_corrupt_mesh_is_a_one_line_error_naming_it() {
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
     assert!(stderr.contains("broken.stl"), "{stderr}");
 }
+
+/// A grasp on the YCB spatula's handle whose slide towards the handle's end no push realises
+/// from there (the greedy and the lattice search both fail).
+fn spatula_without_a_plan(dir: &std::path::Path) -> std::path::PathBuf {
+    let mesh = repo_path("data/ycb/033_spatula.stl");
+    let text = format!(
+        "name = \"spatula_no_plan\"\n[object]\nmesh = {:?}\n[grasp]\ncontact = [-0.10, -0.062, 0.02]\nclosing_axis = [0.0, 0.0, -1.0]\nangle = -1.31\n[goal]\noffset = [-0.0386, -0.0103]\nangle = -1.31\n",
+        mesh.to_str().unwrap()
+    );
+    let path = dir.join("spatula_no_plan.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn no_plan_is_explained_in_the_json_and_drawn_in_the_rrd() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = spatula_without_a_plan(dir.path());
+    let rrd = dir.path().join("why.rrd");
+    let (code, stdout, stderr) = inhand(&["plan", "--scenario", scenario.to_str().unwrap(), "--json", "--rrd", rrd.to_str().unwrap()]);
+    assert_eq!(code, 2, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["feasible"], false);
+    assert_eq!(json["reason"], "infeasible", "{json}");
+    let explanation = &json["explanation"];
+    assert_eq!(explanation["exhausted"], true);
+    let candidates = explanation["candidates"].as_array().unwrap();
+    assert!(!candidates.is_empty());
+    let rules = ["eta", "normal_away", "no_border", "approach_blocked", "near_gripper", "unreachable", "fingertip_leaves_slice", "finger_body_collides", "sweep_collides"];
+    assert!(candidates.iter().all(|c| rules.contains(&c["rule"].as_str().unwrap())), "{candidates:?}");
+    let info = inhand::record::rrd_info(&rrd).expect("the drawing decodes");
+    let holds = |entity: &str, archetype: &str| info.entities.get(entity).is_some_and(|e| e.archetypes.iter().any(|a| a.contains(archetype)));
+    assert!(holds("/plane/slice/support", "Points2D"), "{:?}", info.entities.keys());
+    assert!(holds("/plane/slice/border_normals", "Arrows2D"));
+    assert!(holds("/plane/explanation/candidates", "Arrows2D"));
+    assert!(holds("/summary", "TextDocument"));
+}
+
+#[test]
+fn a_plan_is_drawn_with_its_path_and_pushes() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("plan.rrd");
+    let scenario = repo_path("scenarios/paper_spatula.toml");
+    let (code, _, stderr) = inhand(&["plan", "--scenario", scenario.to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let info = inhand::record::rrd_info(&rrd).expect("the drawing decodes");
+    for entity in ["/plane/plan/path", "/plane/plan/pushes", "/plane/plan/fingers", "/plane/start", "/plane/goal"] {
+        assert!(info.entities.contains_key(entity), "{entity} missing: {:?}", info.entities.keys());
+    }
+    assert!(!info.entities.contains_key("/plane/explanation/candidates"));
+}
