@@ -7,7 +7,7 @@ use super::explain::{Explanation, SearchKind};
 use super::index::{typical_spacing, IndexSettings, SliceIndex};
 use super::path::greedy_path;
 use super::search::lattice_search;
-use super::slice::{GoalVisibility, Slice};
+use super::slice::{goal_visibility, GoalVisibility, Slice};
 use super::{merge, Coverage, GoalContact, Plan, PlanRequest, PlanTask, PlannerConfig, Sequences};
 use crate::cloud::{CloudDelta, PointCloud};
 use crate::geometry::{PlanarGrasp, SlidingPlane, Tolerance};
@@ -192,24 +192,6 @@ impl Planner {
 pub fn in_hand_path(request: &PlanRequest<'_>, config: &PlannerConfig) -> Result<Plan> {
     let mut planner = Planner::new(request.cloud.clone(), request.coverage, config.clone())?;
     planner.plan(&request.task())
-}
-
-/// Classifies the goal area against the sliding area (section III-D, Algorithm 3 lines 1-5) from
-/// the index: the points within δ of p̃_d, and whether one lies within ε of the plane.
-fn goal_visibility(index: &SliceIndex, goal_object: &Point3<f64>, base_height: f64, epsilon: f64, delta: f64) -> GoalVisibility {
-    let (uv, height) = index.canonical(goal_object);
-    let mut visible = false;
-    for c in index.grid().cells_near(uv, delta) {
-        for p in index.points_in(c) {
-            if (p.uv - uv).norm_squared() + (p.height - height).powi(2) <= delta * delta {
-                if (p.height - base_height).abs() < epsilon {
-                    return GoalVisibility::OnSlidingArea;
-                }
-                visible = true;
-            }
-        }
-    }
-    if visible { GoalVisibility::OffSlidingArea } else { GoalVisibility::NotVisible }
 }
 
 fn plan_of(plane: SlidingPlane, initial: PlanarGrasp, goal: PlanarGrasp, sequences: Sequences, search: SearchKind) -> Plan {

@@ -3,8 +3,9 @@
 //! A configuration is a contact in the sliding plane and a finger angle. Configurations are told
 //! apart on a lattice: contacts by the cell of spacing t_Δ they fall in, angles in steps of r_Δ
 //! from α_d (so that the angle lattice holds α_d, and r⁰ of Algorithm 3, which turns from α0
-//! towards α_d in steps of r_Δ, lands on it), and whether the configuration was reached by a
-//! rotation (two rotations in a row are one rotation: Algorithm 3 alternates r and t).
+//! towards α_d in steps of r_Δ, lands on it), and the last push's kind and heading (two
+//! rotations in a row are one rotation: Algorithm 3 alternates r and t; arrivals along different
+//! headings have different next pushes).
 //!
 //! An edge is one push under the paper's rules: a rotation by a multiple of r_Δ (to another
 //! lattice angle) that sweeps a free sector (III-F) and has a rotational push point (III-E-2), or
@@ -104,7 +105,6 @@ struct Walk {
 struct Node {
     grasp: PlanarGrasp,
     angle: i32,
-    after_rotation: bool,
     cost: Cost,
     parent: Option<usize>,
     arrived_by: Option<Move>,
@@ -113,8 +113,8 @@ struct Node {
 }
 
 impl Node {
-    fn new(grasp: PlanarGrasp, angle: i32, after_rotation: bool, cost: Cost, parent: Option<usize>, arrived_by: Option<Move>) -> Self {
-        Self { grasp, angle, after_rotation, cost, parent, arrived_by, rotation_points: [OnceCell::new(), OnceCell::new()] }
+    fn new(grasp: PlanarGrasp, angle: i32, cost: Cost, parent: Option<usize>, arrived_by: Option<Move>) -> Self {
+        Self { grasp, angle, cost, parent, arrived_by, rotation_points: [OnceCell::new(), OnceCell::new()] }
     }
 }
 
@@ -183,7 +183,7 @@ pub(super) fn lattice_search(
         angle_steps: (std::f64::consts::PI / context.config.r_delta).floor() as i32,
     };
     let angle = search.angle_key_of(initial.angle).unwrap_or(START_ANGLE);
-    let start = Node::new(*initial, angle, false, Cost { pushes: 0, length: 0.0, turn: 0.0 }, None, None);
+    let start = Node::new(*initial, angle, Cost { pushes: 0, length: 0.0, turn: 0.0 }, None, None);
     search.push_arrival(start, None);
     let mut expanded = 0;
     let mut closest = (f64::INFINITY, *initial);
@@ -293,7 +293,9 @@ impl Search<'_, '_> {
     /// Queues every edge of an expanded node, unchecked.
     fn expand(&mut self, index: usize) {
         let node = &self.nodes[index];
-        let (grasp, cost, after_rotation, angle) = (node.grasp, node.cost, node.after_rotation, node.angle);
+        let (grasp, cost, angle) = (node.grasp, node.cost, node.angle);
+        // Two rotations in a row are one rotation.
+        let after_rotation = matches!(node.arrived_by, Some(Move::Rotation(..)));
         let position_left = u32::from(!self.tolerance.position_reached(&grasp, &self.goal));
         // Every edge's arrivals are at least this far from the goal area, by the triangle
         // inequality: a lower bound on their length estimate.
@@ -343,7 +345,7 @@ impl Search<'_, '_> {
         let Ok(push) = context.rejected(context.admitted_rotation_push(&grasp, rotation, points)) else { return };
         let turned = PlanarGrasp::new(grasp.contact, grasp.angle + rotation);
         let cost = Cost { pushes: cost.pushes + 1, turn: cost.turn + rotation.abs(), ..cost };
-        self.push_arrival(Node::new(turned, angle, true, cost, Some(from), Some(Move::Rotation(rotation, push))), None);
+        self.push_arrival(Node::new(turned, angle, cost, Some(from), Some(Move::Rotation(rotation, push))), None);
     }
 
     /// Walks along `direction` in steps of t_Δ while each step's push is feasible and its segment
@@ -393,14 +395,8 @@ impl Search<'_, '_> {
             start = *end;
             let moves = walk.steps[..=i].iter().zip(&ends).map(|((before, push), end)| (end - before.contact, *push)).collect();
             let arrival_cost = Cost { pushes: cost.pushes + 1, length: cost.length + length, ..cost };
-            let arrival = Node::new(
-                PlanarGrasp::new(*end, grasp.angle),
-                angle,
-                false,
-                arrival_cost,
-                Some(from),
-                Some(Move::Translation(moves)),
-            );
+            let arrival =
+                Node::new(PlanarGrasp::new(*end, grasp.angle), angle, arrival_cost, Some(from), Some(Move::Translation(moves)));
             self.push_arrival(arrival, Some((walk.clone(), i + 1)));
         }
     }

@@ -1,6 +1,6 @@
-//! The sliding area P_s (eq. 1), the goal area A_d and P_d (eq. 2), and the slice of the model a
-//! plan reads: where the fingertip may slide, what would hit the finger, and the footprint whose
-//! border receives the pushes (section III-D).
+//! The sliding area P_s (eq. 1), the goal area P_d and its verdict (eq. 2), and the slice of the
+//! model a plan reads: where the fingertip may slide, what would hit the finger, and the
+//! footprint whose border receives the pushes (section III-D).
 //!
 //! A [`Slice`] is the kept [`SliceIndex`] seen from one contact p̃0: plane coordinates are the
 //! index's shifted to p0, heights are z̃ᵀ(p̃ − p̃0). A cell is an *obstacle* when a point stands
@@ -11,20 +11,8 @@
 
 use super::index::SliceIndex;
 use super::Coverage;
-use crate::cloud::PointCloud;
-use crate::geometry::SlidingPlane;
 use nalgebra::{Point3, Vector2};
 use std::cell::{Cell, OnceCell};
-
-/// Indices of the points of P within ε of the plane π (eq. 1).
-pub fn sliding_area(cloud: &PointCloud, plane: &SlidingPlane, epsilon: f64) -> Vec<usize> {
-    (0..cloud.len()).filter(|&i| plane.height(&cloud.points()[i]).abs() < epsilon).collect()
-}
-
-/// Indices of the points of P in the goal area A_d, the ball of radius δ about p̃_d (eq. 2).
-pub fn goal_area(cloud: &PointCloud, goal_object: &Point3<f64>, delta: f64) -> Vec<usize> {
-    (0..cloud.len()).filter(|&i| (cloud.points()[i] - goal_object).norm() <= delta).collect()
-}
 
 /// The verdict of section III-D on the goal area.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,22 +25,23 @@ pub enum GoalVisibility {
     NotVisible,
 }
 
-/// Classifies the goal area against the sliding area (section III-D, Algorithm 3 lines 1-5).
-pub fn goal_visibility(
-    cloud: &PointCloud,
-    plane: &SlidingPlane,
-    goal_object: &Point3<f64>,
-    epsilon: f64,
-    delta: f64,
-) -> GoalVisibility {
-    let in_goal = goal_area(cloud, goal_object, delta);
-    if in_goal.is_empty() {
-        GoalVisibility::NotVisible
-    } else if in_goal.iter().any(|&i| plane.height(&cloud.points()[i]).abs() < epsilon) {
-        GoalVisibility::OnSlidingArea
-    } else {
-        GoalVisibility::OffSlidingArea
+/// Classifies the goal area against the sliding area (section III-D, Algorithm 3 lines 1-5) from
+/// the index: P_d, the points within δ of p̃_d (eq. 2), and whether one lies in P_s, within ε of
+/// the plane at the contact's height `base_height` (eq. 1).
+pub(super) fn goal_visibility(index: &SliceIndex, goal_object: &Point3<f64>, base_height: f64, epsilon: f64, delta: f64) -> GoalVisibility {
+    let (uv, height) = index.canonical(goal_object);
+    let mut visible = false;
+    for c in index.grid().cells_near(uv, delta) {
+        for p in index.points_in(c) {
+            if (p.uv - uv).norm_squared() + (p.height - height).powi(2) <= delta * delta {
+                if (p.height - base_height).abs() < epsilon {
+                    return GoalVisibility::OnSlidingArea;
+                }
+                visible = true;
+            }
+        }
     }
+    if visible { GoalVisibility::OffSlidingArea } else { GoalVisibility::NotVisible }
 }
 
 /// What a cell of the slice is, for drawing it.
