@@ -36,7 +36,12 @@
 //! normals, counts) with a hard bound on voxels: a full model refuses new voxels and says so in
 //! the [`FusionReport`], so what was hidden at the start becomes known after pushes (section VI).
 //!
-//! **6. Estimate the grasp.** [`estimate_grasp`] turns the registered object pose and the
+//! **6. Know what was seen.** [`DepthViewSpace`] keeps each trusted frame's filtered depth with the
+//! camera's pose in the object frame and answers, for the planner's [`crate::planner::ObservedSpace`],
+//! whether a ray passed through a point (observed free) or not (unknown: unseen, behind a surface,
+//! or inside the grasping fingers).
+//!
+//! **7. Estimate the grasp.** [`estimate_grasp`] turns the registered object pose and the
 //! fingertip pose (forward kinematics) into c = <p, α> in a [`crate::geometry::SlidingPlane`], with
 //! a position and angle uncertainty from the registration (infinite when degenerate).
 //!
@@ -72,6 +77,7 @@ mod frame;
 mod fusion;
 mod grasp;
 mod icp;
+mod observed_space;
 mod segment;
 mod view_normals;
 mod voxel_index;
@@ -84,6 +90,7 @@ pub use frame::{CameraIntrinsics, DepthFrame};
 pub use fusion::{FusedModel, FusionConfig, FusionReport};
 pub use grasp::{GraspEstimate, estimate_grasp, planar_grasp};
 pub use icp::{IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, register};
+pub use observed_space::{DepthViewSpace, FREE_CLEARANCE_M};
 pub use segment::{
     CropRegion, Plane, PlaneFit, RobotBody, Segmentation, crop, fit_plane, remove_plane, remove_robot, segment_object,
 };

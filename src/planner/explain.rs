@@ -25,6 +25,10 @@ pub enum Rule {
     /// No border along the ray from the contact, or no straight border there to push on (a
     /// corner), or no push point on the side the rotation needs (III-E).
     NoBorder,
+    /// In a partial view with observed free space: the ray from the contact runs from the
+    /// observed surface into unknown space (an occlusion edge, the image border, the space the
+    /// fingers hide) before any observed free space, so the object's border there is not known.
+    BorderUnobserved,
     /// The pusher cannot come to the push point without touching the object first.
     ApproachBlocked,
     /// The push point is too close to the grasping gripper (III-E).
@@ -41,8 +45,9 @@ pub enum Rule {
 
 impl Rule {
     /// Every rule, in the order a push is tested.
-    pub const ALL: [Rule; 9] = [
+    pub const ALL: [Rule; 10] = [
         Rule::NoBorder,
+        Rule::BorderUnobserved,
         Rule::NormalAway,
         Rule::Eta,
         Rule::NearGripper,
@@ -59,6 +64,7 @@ impl Rule {
             Rule::Eta => "eta",
             Rule::NormalAway => "normal_away",
             Rule::NoBorder => "no_border",
+            Rule::BorderUnobserved => "border_unobserved",
             Rule::ApproachBlocked => "approach_blocked",
             Rule::NearGripper => "near_gripper",
             Rule::Unreachable => "unreachable",

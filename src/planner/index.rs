@@ -52,18 +52,20 @@ pub(super) struct IndexSettings {
     pub margin: f64,
     /// Whether the cloud is the whole object or a partial view.
     pub coverage: Coverage,
-    /// In a partial view, footprint gaps up to twice this wide are closed, metres.
+    /// In a partial view, footprint gaps up to twice this wide are closed, metres (0 when the
+    /// caller knows what was observed: unseen space is then told apart from free space, not
+    /// guessed from gaps).
     pub occlusion_radius: f64,
 }
 
 impl IndexSettings {
-    pub(super) fn for_planner(config: &super::PlannerConfig, coverage: Coverage) -> Self {
+    pub(super) fn for_planner(config: &super::PlannerConfig, coverage: Coverage, space_observed: bool) -> Self {
         Self {
             resolution: config.grid_resolution,
             margin: config.finger_length + 0.02,
             coverage,
             // The finger hides a band of its width plus the robot filter's margins.
-            occlusion_radius: config.finger_width + 2.0 * config.grid_resolution,
+            occlusion_radius: if space_observed { 0.0 } else { config.finger_width + 2.0 * config.grid_resolution },
         }
     }
 }
@@ -166,6 +168,11 @@ impl SliceIndex {
     /// (u, v, h) of an object-frame point.
     pub(super) fn canonical(&self, p: &Point3<f64>) -> (Vector2<f64>, f64) {
         (Vector2::new(self.axes.0.dot(&p.coords), self.axes.1.dot(&p.coords)), self.axis.dot(&p.coords))
+    }
+
+    /// The object-frame point at canonical (u, v) and height h.
+    pub(super) fn object_point(&self, uv: &Vector2<f64>, height: f64) -> Point3<f64> {
+        Point3::from(self.axes.0 * uv.x + self.axes.1 * uv.y + self.axis * height)
     }
 
     /// Updates the index for points taken out of the model and points put in (a fused view:

@@ -13,6 +13,7 @@
 //! | `search` | the lattice search when the greedy fails (complete at t_Δ and r_Δ) |
 //! | `explain` | why no plan: each candidate at the end of the search and the rule that rejected it |
 //! | `admissible` | the caller's predicate on a push (the pushing arm's reach) |
+//! | `observed` | what the camera saw of the space around a partial view (III-D's unseen space) |
 //! | `plan` | the [`Planner`] that keeps its indices between plans, and [`in_hand_path`] |
 //! | `merge` | III-G: merging into N ≤ 2K − 1 pushes |
 //!
@@ -28,6 +29,7 @@ pub mod finger;
 mod grid;
 mod index;
 mod merge;
+mod observed;
 mod path;
 mod plan;
 mod push;
@@ -38,6 +40,7 @@ pub mod slice;
 pub use admissible::{CandidatePush, PushAdmissibility};
 pub use config::PlannerConfig;
 pub use context::PlanningContext;
+pub use observed::ObservedSpace;
 pub use explain::{CandidateMotion, Explanation, RejectedCandidate, Rejection, Rule, RuleCounts, SearchKind};
 pub use plan::{in_hand_path, IndexCounters, Planner};
 pub use push::PushPoint;

@@ -8,6 +8,7 @@ use super::index::{typical_spacing, IndexSettings, SliceIndex};
 use super::path::greedy_path;
 use super::search::lattice_search;
 use super::slice::{goal_visibility, GoalVisibility, Slice};
+use super::observed::ObservedSpace;
 use super::{merge, Coverage, GoalContact, Plan, PlanRequest, PlanTask, PlannerConfig, Sequences};
 use crate::cloud::{CloudDelta, PointCloud};
 use crate::geometry::{PlanarGrasp, SlidingPlane, Tolerance};
@@ -43,6 +44,8 @@ pub struct Planner {
     cell: f64,
     indices: Vec<SliceIndex>,
     counters: IndexCounters,
+    /// What the camera saw of the space around a partial model (module `observed`).
+    space: Option<Arc<dyn ObservedSpace>>,
 }
 
 impl Planner {
@@ -76,7 +79,7 @@ impl Planner {
             )));
         }
         let cell = config.grid_resolution.max(1.5 * spacing_m);
-        Ok(Self { config, cloud, coverage, cell, indices: Vec::new(), counters: IndexCounters::default() })
+        Ok(Self { config, cloud, coverage, cell, indices: Vec::new(), counters: IndexCounters::default(), space: None })
     }
 
     /// The parameters.
@@ -97,6 +100,16 @@ impl Planner {
     /// What has been built and updated so far.
     pub fn counters(&self) -> IndexCounters {
         self.counters
+    }
+
+    /// What the camera has seen of the space around a partial model, from now on: plans tell
+    /// unknown space from observed free space (module `observed`). The first call drops the
+    /// kept indices, whose footprints were closed over the gaps a finger leaves.
+    pub fn observe_space(&mut self, space: Arc<dyn ObservedSpace>) {
+        if self.space.is_none() {
+            self.indices.clear();
+        }
+        self.space = Some(space);
     }
 
     /// The model grew by a view: `cloud` is the new model and `delta` what changed from the
@@ -121,7 +134,7 @@ impl Planner {
             if self.indices.len() >= KEPT_AXES {
                 self.indices.remove(0);
             }
-            let settings = IndexSettings::for_planner(&self.config, self.coverage);
+            let settings = IndexSettings::for_planner(&self.config, self.coverage, self.space.is_some());
             self.indices.push(SliceIndex::build(&self.cloud, axis, self.cell, settings));
             self.counters.builds += 1;
         }
@@ -133,8 +146,17 @@ impl Planner {
     pub fn context(&mut self, contact: &Point3<f64>, closing_axis: &Vector3<f64>) -> Result<PlanningContext<'_>> {
         let plane = SlidingPlane::new(*contact, closing_axis)?;
         let i = self.index_for(&plane.normal());
-        let slice = Slice::new(&self.indices[i], contact, self.config.epsilon);
+        let slice = self.slice(i, contact);
         Ok(PlanningContext::new(slice, plane, &self.config, None))
+    }
+
+    /// The slice of kept index `i` through `contact`, reading the observed space when known.
+    fn slice(&self, i: usize, contact: &Point3<f64>) -> Slice<'_> {
+        let slice = Slice::new(&self.indices[i], contact, self.config.epsilon);
+        match (&self.space, self.coverage) {
+            (Some(space), Coverage::Partial) => slice.observing(space.as_ref()),
+            _ => slice,
+        }
     }
 
     /// Plans the in-hand path from `task.initial` to `task.goal`: lines 1-5 of Algorithm 3
@@ -159,10 +181,14 @@ impl Planner {
             GoalContact::Offset(offset) => (plane.to_object(&offset, 0.0), offset),
             GoalContact::Contact(p) => (p, plane.project(&p)),
         };
-        let mut slice = Slice::new(index, &task.initial.contact, self.config.epsilon);
+        let mut slice = self.slice(i, &task.initial.contact);
         match goal_visibility(index, &goal_object, contact_height, self.config.epsilon, tolerance.position) {
             GoalVisibility::OffSlidingArea => return Err(Infeasible::RegraspNeeded.into()),
             GoalVisibility::NotVisible if self.coverage == Coverage::Full => return Err(Infeasible::GoalOffObject.into()),
+            // Seen free where the goal is: the object is not there.
+            GoalVisibility::NotVisible if slice.observed_free(&goal_plane) => return Err(Infeasible::GoalOffObject.into()),
+            // Unknown space is footprint already; without an observed space, a disc is assumed.
+            GoalVisibility::NotVisible if slice.observes_space() => {}
             GoalVisibility::NotVisible => slice = slice.assuming_free(goal_plane, tolerance.position),
             GoalVisibility::OnSlidingArea => {}
         }

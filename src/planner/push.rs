@@ -86,7 +86,7 @@ impl PlanningContext<'_> {
 
     /// [`Self::translation_push`] without asking the caller: the object's own rules.
     pub(super) fn translation_push_point(&self, grasp: &PlanarGrasp, d: &Vector2<f64>) -> Result<PushPoint, Rejection> {
-        let exit = self.slice.footprint_exit(&grasp.contact, d).ok_or(Rule::NoBorder)?;
+        let exit = self.slice.footprint_exit(&grasp.contact, d)?;
         let (n, height) = self.slice.surface_at(&exit).ok_or(Rule::NoBorder)?;
         if n.dot(d) <= 0.0 {
             return Err(Rule::NormalAway.into());

@@ -8,8 +8,15 @@
 //! is not P_s), *support* when it holds a point of P_s (|height| < ε, closed morphologically over
 //! sampling gaps) and no obstacle, and in the *footprint* when the index says so. Support is
 //! worked out lazily, cell by cell, for the cells a plan asks about.
+//!
+//! A partial view with an [`ObservedSpace`] also knows which cells of the sliding plane were seen
+//! free: the footprint then is the observed object plus everything not seen free (unknown space
+//! is assumed free for the fingertip, section III-D), and a border counts only where observed free
+//! space lies just beyond it (module `observed`).
 
+use super::explain::Rule;
 use super::index::SliceIndex;
+use super::observed::{ObservedSpace, EDGE_GAP};
 use super::Coverage;
 use nalgebra::{Point3, Vector2};
 use std::cell::{Cell, OnceCell};
@@ -72,6 +79,10 @@ pub struct Slice<'a> {
     /// A disc (centre, radius; plane frame) assumed to be on the object although unseen: the goal
     /// area when P_d = ∅ in a partial view (section III-D).
     assumed_free: Option<(Vector2<f64>, f64)>,
+    /// What the camera saw of the space around a partial view.
+    space: Option<&'a dyn ObservedSpace>,
+    /// Per cell: whether the sliding plane was observed free there (memoised like support).
+    plane_free: Vec<Cell<u8>>,
     raw_support: Vec<Cell<u8>>,
     dilated_support: Vec<Cell<u8>>,
     /// Summed-area table of the obstacle cells ((width + 1) × (height + 1)), built on the
@@ -91,6 +102,8 @@ impl<'a> Slice<'a> {
             base_height,
             epsilon,
             assumed_free: None,
+            space: None,
+            plane_free: vec![Cell::new(UNKNOWN); n],
             raw_support: vec![Cell::new(UNKNOWN); n],
             dilated_support: vec![Cell::new(UNKNOWN); n],
             obstacle_sums: OnceCell::new(),
@@ -101,6 +114,32 @@ impl<'a> Slice<'a> {
     pub(super) fn assuming_free(mut self, centre: Vector2<f64>, radius: f64) -> Self {
         self.assumed_free = Some((centre, radius));
         self
+    }
+
+    /// The same slice reading what the camera saw of the space around the view.
+    pub(super) fn observing(mut self, space: &'a dyn ObservedSpace) -> Self {
+        self.space = Some(space);
+        self
+    }
+
+    /// Whether the slice knows observed free space from unknown space.
+    pub fn observes_space(&self) -> bool {
+        self.space.is_some()
+    }
+
+    /// Whether the sliding plane at `p` (plane frame) was observed free: a depth ray passed
+    /// through it. Without an observed space nothing is.
+    pub fn observed_free(&self, p: &Vector2<f64>) -> bool {
+        match (self.space, self.cell_of(p)) {
+            (None, _) => false,
+            (Some(_), Some(c)) => self.plane_free_cell(c),
+            (Some(space), None) => space.is_free(&self.index.object_point(&(p + self.offset), self.base_height)),
+        }
+    }
+
+    fn plane_free_cell(&self, c: usize) -> bool {
+        let Some(space) = self.space else { return false };
+        memo(&self.plane_free[c], || space.is_free(&self.index.object_point(&self.index.grid().center(c), self.base_height)))
     }
 
     /// The cell side, metres.
@@ -121,13 +160,18 @@ impl<'a> Slice<'a> {
         self.assumed_free.is_some_and(|(centre, radius)| (self.center(c) - centre).norm() <= radius)
     }
 
+    /// The object's footprint, or (with an observed space) space not seen free.
     fn footprint_cell(&self, c: usize) -> bool {
-        self.index.in_footprint(c) || self.assumed(c)
+        self.index.in_footprint(c) || self.assumed(c) || (self.space.is_some() && !self.plane_free_cell(c))
     }
 
-    /// Whether the object is there at `p` (the footprint, closed).
+    /// Whether the object is, or may be, there at `p` (the footprint, closed; with an observed
+    /// space also wherever the plane was not seen free, off the index's grid too).
     pub fn in_footprint(&self, p: &Vector2<f64>) -> bool {
-        self.cell_of(p).is_some_and(|c| self.footprint_cell(c))
+        match self.cell_of(p) {
+            Some(c) => self.footprint_cell(c),
+            None => self.space.is_some() && !self.observed_free(p),
+        }
     }
 
     fn obstacle_cell(&self, c: usize) -> bool {
@@ -224,23 +268,57 @@ impl<'a> Slice<'a> {
 
     /// Where the ray from `from` along unit `direction` leaves the footprint: the last footprint
     /// sample before the first gap (samples before the ray first enters the footprint, such as
-    /// the occluded region under a fingertip, are skipped).
-    pub fn footprint_exit(&self, from: &Vector2<f64>, direction: &Vector2<f64>) -> Option<Vector2<f64>> {
+    /// the occluded region under a fingertip, are skipped). With an observed space the ray leaves
+    /// the object only into observed free space, within [`EDGE_GAP`] of the last observed
+    /// footprint sample: unknown space in between is crossed (the region the fingers hide), and a
+    /// ray that ends in unknown space has no known border ([`Rule::BorderUnobserved`]).
+    pub fn footprint_exit(&self, from: &Vector2<f64>, direction: &Vector2<f64>) -> Result<Vector2<f64>, Rule> {
         let step = self.cell_size() * 0.5;
         let grid = self.index.grid();
         let max_steps = (grid.width() + grid.height()) * 2;
+        if self.space.is_some() {
+            return self.observed_exit(from, direction, step, max_steps);
+        }
         let mut last_inside = None;
         for s in 0..max_steps {
             let p = from + direction * (s as f64 * step);
             let cell = self.cell_of(&p);
             match (cell.is_some_and(|c| self.footprint_cell(c)), last_inside) {
                 (true, _) => last_inside = Some(p),
-                (false, Some(inside)) => return Some(inside),
-                (false, None) if cell.is_none() => return None,
+                (false, Some(inside)) => return Ok(inside),
+                (false, None) if cell.is_none() => return Err(Rule::NoBorder),
                 (false, None) => {}
             }
         }
-        last_inside
+        last_inside.ok_or(Rule::NoBorder)
+    }
+
+    fn observed_exit(&self, from: &Vector2<f64>, direction: &Vector2<f64>, step: f64, max_steps: usize) -> Result<Vector2<f64>, Rule> {
+        let mut last_seen: Option<Vector2<f64>> = None;
+        for s in 0..max_steps {
+            let p = from + direction * (s as f64 * step);
+            if self.cell_of(&p).is_some_and(|c| self.index.in_footprint(c)) {
+                last_seen = Some(p);
+            } else if self.observed_free(&p) {
+                return match last_seen {
+                    Some(seen) if (p - seen).norm() <= EDGE_GAP + step => Ok(seen),
+                    Some(_) => Err(Rule::BorderUnobserved),
+                    None => Err(Rule::NoBorder),
+                };
+            }
+        }
+        Err(Rule::BorderUnobserved)
+    }
+
+    /// Whether observed free space lies within [`EDGE_GAP`] beyond the border point `at` along its
+    /// outward `normal` (always, without an observed space).
+    fn seen_beyond(&self, at: &Vector2<f64>, normal: &Vector2<f64>) -> bool {
+        if self.space.is_none() {
+            return true;
+        }
+        let step = self.cell_size();
+        let probes = ((EDGE_GAP + step) / step).ceil() as usize;
+        (1..=probes).any(|k| self.observed_free(&(at + normal * (k as f64 * step))))
     }
 
     /// The outward normal of the surface pushed at a border point `at`, and the height of that
@@ -251,12 +329,14 @@ impl<'a> Slice<'a> {
         Some((surface.normal, surface.height.map_or(0.0, |h| h - self.base_height)))
     }
 
-    /// The footprint's border where it has a surface: (point, outward normal, height), plane
-    /// frame, in cell order.
+    /// The footprint's border where it has a surface (and, with an observed space, observed free
+    /// space beyond it): (point, outward normal, height), plane frame, in cell order.
     pub fn border(&self) -> impl Iterator<Item = (Vector2<f64>, Vector2<f64>, f64)> + '_ {
         self.index.border().iter().filter_map(move |&c| {
             let surface = self.index.surface(c)?;
-            Some((self.center(c), surface.normal, surface.height.map_or(0.0, |h| h - self.base_height)))
+            let point = self.center(c);
+            self.seen_beyond(&point, &surface.normal)
+                .then(|| (point, surface.normal, surface.height.map_or(0.0, |h| h - self.base_height)))
         })
     }
 }

@@ -147,6 +147,7 @@ fn rule_color(rule: Rule) -> [u8; 4] {
         Rule::Eta => [250, 200, 40, 255],
         Rule::NormalAway => [240, 120, 40, 255],
         Rule::NoBorder => [160, 160, 160, 255],
+        Rule::BorderUnobserved => [110, 110, 140, 255],
         Rule::ApproachBlocked => [180, 90, 200, 255],
         Rule::NearGripper => [60, 120, 240, 255],
         Rule::Unreachable => [230, 40, 160, 255],

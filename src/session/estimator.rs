@@ -5,13 +5,14 @@
 use crate::cloud::PointCloud;
 use crate::geometry::{Pose, SlidingPlane};
 use crate::perception::{
-    back_project, estimate_grasp, estimate_view_normals, filter_depth, register, segment_object, CropRegion, DepthFilter, DepthFrame, FusedModel,
+    back_project, estimate_grasp, estimate_view_normals, filter_depth, register, segment_object, CropRegion, DepthFilter, DepthFrame, DepthViewSpace, FusedModel,
     FusionConfig, GraspEstimate, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, PlaneFit, RobotBody,
     Segmentation,
 };
 use crate::{Error, Result};
 use nalgebra::Vector3;
 use serde::Deserialize;
+use std::sync::Arc;
 
 /// Parameters of the perception pipeline (the scenario's optional `[perception]` table).
 #[derive(Debug, Clone, Deserialize)]
@@ -125,13 +126,15 @@ pub struct GraspEstimator {
     model: FusedModel,
     target: Option<IcpTarget>,
     frames_seen: u64,
+    /// What the fused frames saw of the space around the object.
+    space: Arc<DepthViewSpace>,
 }
 
 impl GraspEstimator {
     /// An estimator reporting grasps in `plane` (the task's sliding plane).
     pub fn new(config: PerceptionConfig, plane: SlidingPlane) -> Result<Self> {
         let model = FusedModel::new(config.fusion.clone())?;
-        Ok(Self { config, plane, model, target: None, frames_seen: 0 })
+        Ok(Self { config, plane, model, target: None, frames_seen: 0, space: Arc::default() })
     }
 
     /// The fused model in the object frame, once it has points.
@@ -144,6 +147,11 @@ impl GraspEstimator {
         self.config.fusion.voxel_m
     }
 
+    /// What the fused frames observed of the space around the object (object frame).
+    pub fn observed_space(&self) -> Arc<DepthViewSpace> {
+        self.space.clone()
+    }
+
     /// What the fused model gained since the last call (for the planner's index).
     pub fn take_model_delta(&mut self) -> crate::cloud::CloudDelta {
         self.model.take_delta()
@@ -151,8 +159,8 @@ impl GraspEstimator {
 
     /// The object points of one frame, in the world frame (filtered, back-projected, segmented),
     /// with normals estimated on the object's points only (after segmentation: the table and
-    /// the wall are most of a frame, and their normals are never used).
-    pub fn object_view(&self, frame: &DepthFrame, robot: &RobotView) -> Result<PointCloud> {
+    /// the wall are most of a frame, and their normals are never used), and the filtered depth.
+    pub fn object_view(&self, frame: &DepthFrame, robot: &RobotView) -> Result<(PointCloud, Vec<u16>)> {
         let depth = filter_depth(frame, &self.config.depth_filter)?;
         let view_camera = back_project(frame, &depth, None)?
             .ok_or_else(|| Error::InvalidCloud("no valid depth reading in the frame".into()))?;
@@ -175,7 +183,7 @@ impl GraspEstimator {
         let object = segment_object(&view_world, &segmentation)?;
         let camera_position = frame.camera_in_world * nalgebra::Point3::origin();
         let normals = estimate_view_normals(&object, self.config.normal_radius_m, camera_position);
-        object.with_normals(normals)
+        Ok((object.with_normals(normals)?, depth))
     }
 
     /// Observes `frame`. The first observation defines the model with the known initial grasp
@@ -189,14 +197,14 @@ impl GraspEstimator {
         guesses: &[Pose],
     ) -> Result<Observation> {
         self.frames_seen += 1;
-        let view_world = match self.object_view(frame, robot) {
+        let (view_world, depth) = match self.object_view(frame, robot) {
             Ok(view) => view,
             Err(Error::InvalidCloud(why)) => return Ok(Observation::Failed(format!("no object in view: {why}"))),
             Err(e) => return Err(e),
         };
         let Some(target) = &self.target else {
             let object_in_world = robot.fingertip_in_world * expected_object_in_fingertip;
-            return self.fuse(&view_world, object_in_world, robot, None);
+            return self.fuse(&view_world, (frame, depth), object_in_world, robot, None);
         };
         let mut results = Vec::with_capacity(guesses.len());
         for guess in guesses {
@@ -209,12 +217,15 @@ impl GraspEstimator {
             return Ok(Observation::Failed(format!("registration not trusted ({status})")));
         };
         let object_in_world = result.target_from_source.inverse();
-        self.fuse(&view_world, object_in_world, robot, Some(result))
+        self.fuse(&view_world, (frame, depth), object_in_world, robot, Some(result))
     }
 
+    /// Fuses a trusted view into the model, and its frame (with its filtered depth) into the
+    /// observed space.
     fn fuse(
         &mut self,
         view_world: &PointCloud,
+        (frame, depth): (&DepthFrame, Vec<u16>),
         object_in_world: Pose,
         robot: &RobotView,
         registration: Option<IcpResult>,
@@ -238,6 +249,11 @@ impl GraspEstimator {
         if registration.is_some() && nearest > self.config.lost_distance_m {
             return Ok(Observation::Lost(format!("the contact is {nearest:.3} m from the object model")));
         }
+        let world_to_object = object_in_world.inverse();
+        let space = Arc::make_mut(&mut self.space);
+        space.add_view(depth, frame.intrinsics, world_to_object * frame.camera_in_world);
+        let hidden = robot.bodies.iter().map(|b| RobotBody { shape: b.shape.clone(), pose: world_to_object * b.pose }).collect();
+        space.set_hidden(hidden, self.config.robot_margin_m);
         Ok(Observation::Estimated(Estimate { grasp, object_in_world, registration, model_points: model.len() }))
     }
 }

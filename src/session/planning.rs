@@ -23,18 +23,25 @@ impl LoopPlanning {
 
     /// After an observation fused a view: a perceived model's planner takes the change (or is
     /// built, on the first view); a known model's ignores it.
+    /// A perceived model's planner also reads what the fused frames saw of the space around
+    /// the object (unknown space is not free space).
     pub(super) fn observed(&mut self, estimator: &mut GraspEstimator) -> Result<()> {
         let delta = estimator.take_model_delta();
-        if !matches!(self.model, PlanningModel::Perceived) || delta.is_empty() {
+        if !matches!(self.model, PlanningModel::Perceived) {
             return Ok(());
         }
-        let cloud = estimator.model_cloud().ok_or_else(|| Error::InvalidCloud("the fused model is empty".into()))?;
-        match &mut self.planner {
-            Some(planner) => planner.update_model(cloud, &delta),
-            None => {
-                let spacing = estimator.model_spacing();
-                self.planner = Some(Planner::with_sample_spacing(cloud, Coverage::Partial, self.config.clone(), spacing)?);
+        if !delta.is_empty() {
+            let cloud = estimator.model_cloud().ok_or_else(|| Error::InvalidCloud("the fused model is empty".into()))?;
+            match &mut self.planner {
+                Some(planner) => planner.update_model(cloud, &delta),
+                None => {
+                    let spacing = estimator.model_spacing();
+                    self.planner = Some(Planner::with_sample_spacing(cloud, Coverage::Partial, self.config.clone(), spacing)?);
+                }
             }
+        }
+        if let Some(planner) = &mut self.planner {
+            planner.observe_space(estimator.observed_space());
         }
         Ok(())
     }

@@ -111,7 +111,7 @@ fn no_plan_is_explained_in_the_json_and_drawn_in_the_rrd() {
     assert_eq!(explanation["exhausted"], true);
     let candidates = explanation["candidates"].as_array().unwrap();
     assert!(!candidates.is_empty());
-    let rules = ["eta", "normal_away", "no_border", "approach_blocked", "near_gripper", "unreachable", "fingertip_leaves_slice", "finger_body_collides", "sweep_collides"];
+    let rules = ["eta", "normal_away", "no_border", "border_unobserved", "approach_blocked", "near_gripper", "unreachable", "fingertip_leaves_slice", "finger_body_collides", "sweep_collides"];
     assert!(candidates.iter().all(|c| rules.contains(&c["rule"].as_str().unwrap())), "{candidates:?}");
     let info = inhand::record::rrd_info(&rrd).expect("the drawing decodes");
     let holds = |entity: &str, archetype: &str| info.entities.get(entity).is_some_and(|e| e.archetypes.iter().any(|a| a.contains(archetype)));

@@ -2,6 +2,7 @@
 
 mod check;
 mod flat_tools;
+mod observed;
 mod oracle;
 mod paper_cases;
 mod properties;
