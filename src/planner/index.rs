@@ -52,9 +52,9 @@ pub(super) struct IndexSettings {
     pub margin: f64,
     /// Whether the cloud is the whole object or a partial view.
     pub coverage: Coverage,
-    /// In a partial view, footprint gaps up to twice this wide are closed, metres (0 when the
-    /// caller knows what was observed: unseen space is then told apart from free space, not
-    /// guessed from gaps).
+    /// In a partial view, footprint gaps up to twice this wide are closed, metres (only a depth
+    /// edge's unknown strip when the caller knows what was observed: unseen space is then told
+    /// apart from free space, not guessed from gaps).
     pub occlusion_radius: f64,
 }
 
@@ -65,7 +65,9 @@ impl IndexSettings {
             margin: config.finger_length + 0.02,
             coverage,
             // The finger hides a band of its width plus the robot filter's margins.
-            occlusion_radius: if space_observed { 0.0 } else { config.finger_width + 2.0 * config.grid_resolution },
+            // With the observed space known, only the thin unknown strip a depth edge leaves is
+            // closed (the outline stays straight where the view's samples are ragged).
+            occlusion_radius: if space_observed { super::observed::EDGE_GAP } else { config.finger_width + 2.0 * config.grid_resolution },
         }
     }
 }
