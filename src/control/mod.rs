@@ -1,7 +1,7 @@
 //! # Executing pushes with two arms (section IV)
 //!
 //! The plan of the planner is a list of pushes; this module turns one push into arm motions.
-//! It is organised in four layers, each usable alone:
+//! It is organised in five layers, each usable alone:
 //!
 //! 1. **The seam** — [`DualArm`]: the only thing the controller knows about the robot. The
 //!    simulator implements it; a real YuMi backend could too. Joint state in, joint velocities
@@ -13,7 +13,10 @@
 //! 3. **The relative motion** — [`Ects`] (eq. 5) maps a relative twist of the pusher in F
 //!    (eq. 3: [`translation_twist`], eq. 4: [`rotation_twist`]) plus an absolute twist to q̇,
 //!    exactly away from singularities, within every joint limit always.
-//! 4. **The motion sequence** — [`execute_push`] runs the four steps of IV-B for a
+//! 4. **The absolute motion** — [`turn_held_object`] turns the held object in front of the camera
+//!    with the absolute twist of eq. 5 and a zero relative twist (the grasp and the pusher's
+//!    pose relative to F untouched), for a look from another view.
+//! 5. **The motion sequence** — [`execute_push`] runs the four steps of IV-B for a
 //!    [`PushCommand`] (approach pose, guarded approach, push, move back) after
 //!    [`check_reachable`] has proved on the model that the pusher can follow the whole path.
 //!
@@ -72,6 +75,7 @@ mod primitive;
 mod reach;
 mod tracking;
 mod twist;
+mod view_turn;
 pub mod yumi;
 
 pub use arm::{Arm, ArmJoints, Contact, GripperCommand, JOINTS_PER_ARM, JointVector};
@@ -83,6 +87,7 @@ pub use motion::{rotation_twist, translation_twist};
 pub use primitive::{PushCommand, PushConfig, PushMotion, PushReport, PushStep, StepOutcome, StepReport, execute_push};
 pub use reach::{Reachability, check_reachable};
 pub use twist::Twist;
+pub use view_turn::{turn_held_object, ViewTurnReport};
 pub use yumi::DualArmModel;
 
 use crate::Result;

@@ -65,6 +65,9 @@ pub struct SessionConfig {
     pub max_looks: usize,
     /// Re-plans around unreachable push points before `no_plan`.
     pub max_unreachable: usize,
+    /// Views of a perceived model the loop may turn the object to when nothing it has seen
+    /// gives a plan (look before planning), before `no_plan`; at most three (a fixed schedule of turns).
+    pub max_view_turns: usize,
     /// Pushes in a row whose guarded approach found no object (the pusher is not where the
     /// controller believes) before the loop stops with `no_plan`.
     pub max_missed_pushes: usize,
@@ -94,6 +97,7 @@ impl Default for SessionConfig {
             open_loop: false,
             max_looks: 3,
             max_unreachable: 6,
+            max_view_turns: 3,
             max_missed_pushes: 3,
             stop_margin_sigmas: 3.0,
             max_step_translation_m: 0.025,

@@ -91,6 +91,9 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
             }
             let object_in_fingertip = estimate.grasp.object_in_fingertip;
             let mut replayed = compare(record, &estimate.grasp.grasp);
+            if record.decision.starts_with(decide::LOOK_DECISION) {
+                (expected, guesses) = decide::guesses_after_look(&object_in_fingertip);
+            }
             if let Some(recorded_plan) = &record.plan {
                 let avoid: Vec<Point3<f64>> = record.avoided.iter().map(|p| Point3::from(*p)).collect();
                 let side = decide::pusher_side_object(&model, robot, &joints, fingers, &object_in_fingertip);

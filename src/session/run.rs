@@ -12,7 +12,7 @@ use super::planning::LoopPlanning;
 use super::reach::ArmReach;
 use super::SessionConfig;
 use crate::control::{
-    execute_push, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
+    execute_push, turn_held_object, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
 };
 use crate::geometry::{PlanarGrasp, Pose};
 use crate::perception::GraspEstimate;
@@ -72,6 +72,8 @@ pub fn run_session(
         last: None,
         last_frame_times: Vec::new(),
         missed_in_a_row: 0,
+        view_turns: 0,
+        view_offset: 0.0,
     };
     let result = session.run(info.seed);
     let outcome = match &result {
@@ -105,6 +107,9 @@ struct Session<'a> {
     last_frame_times: Vec<f64>,
     /// Executed pushes in a row whose guarded approach touched nothing.
     missed_in_a_row: usize,
+    /// Looks from another view so far, and the object's yaw from the first view, radians.
+    view_turns: usize,
+    view_offset: f64,
 }
 
 /// What one observation left the loop with.
@@ -123,7 +128,7 @@ impl Session<'_> {
     fn run_closed_loop(&mut self, initial: &Pose) -> Result<Verdict> {
         let mut expected = *initial;
         let mut guesses = vec![*initial];
-        loop {
+        'cycle: loop {
             self.check_interrupted()?;
             let estimate = match self.observe(&expected, &guesses)? {
                 Seen::Estimate(estimate) => estimate,
@@ -142,6 +147,10 @@ impl Session<'_> {
             let (plan, push_record) = loop {
                 let plan = match self.plan(&object_in_fingertip, &estimate.grasp, &avoid)? {
                     Ok(plan) => plan,
+                    Err(Verdict::NoPlan) if self.look_from_another_view(&estimate)? => {
+                        (expected, guesses) = decide::guesses_after_look(&object_in_fingertip);
+                        continue 'cycle;
+                    }
                     Err(verdict) => {
                         self.record(Some(&estimate), None, None, verdict.as_str())?;
                         return Ok(verdict);
@@ -287,6 +296,38 @@ impl Session<'_> {
         let reach = ArmReach::new(&self.model, self.robot_config, &joints, fingers, avoid);
         let tolerance = decide::stop_tolerance(self.config, self.task, estimate);
         decide::replan(self.task, self.planning.planner()?, object_in_fingertip, tolerance, &reach, side)
+    }
+
+    /// Look before planning (perceived models only): turns the held object to the next view of
+    /// [`decide::VIEW_TURNS`] through an absolute motion of eq. 5 (the grasp untouched), the
+    /// step and the arms' motion recorded; `false` when no view is left.
+    fn look_from_another_view(&mut self, estimate: &Estimate) -> Result<bool> {
+        let budget = self.config.max_view_turns.min(decide::VIEW_TURNS.len());
+        if !matches!(self.config.planning_model, super::PlanningModel::Perceived) || self.view_turns >= budget {
+            return Ok(false);
+        }
+        let angle = decide::VIEW_TURNS[self.view_turns] - self.view_offset;
+        let decision = format!(
+            "{} no plan on what has been seen; turning the object {angle:+.2} rad about the vertical for view {} of {budget}",
+            decide::LOOK_DECISION,
+            self.view_turns + 1
+        );
+        self.record(Some(estimate), None, None, &decision)?;
+        let mut arms = RecordedArms {
+            arms: &mut *self.robot,
+            recorder: &mut *self.recorder,
+            model: &self.model,
+            config: self.robot_config,
+            clock: self.clock,
+            since_recorded: 0.0,
+        };
+        let report = turn_held_object(&mut arms, self.robot_config, &nalgebra::Vector3::z_axis(), angle)?;
+        tracing::info!(step = self.step, turned = report.turned, limit = ?report.stopped_by, "view turn");
+        self.clock += report.duration;
+        self.view_offset += report.turned;
+        self.view_turns += 1;
+        self.robot_view()?;
+        Ok(true)
     }
 
     fn joint_state(&self) -> (crate::control::JointVector, [f64; 2]) {
