@@ -15,14 +15,18 @@ pub(super) struct EvalArgs {
     #[arg(long, default_value = "scenarios")]
     scenarios: PathBuf,
     /// Random reachable tasks drawn per object.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 25)]
     tasks: usize,
     /// Seeds per task (numbered from 0): each seed is one closed-loop and one open-loop run.
     #[arg(long, default_value_t = 1)]
     seeds: u64,
     /// Slip levels: `[sim] slip` and `rotation_slip` of every run.
-    #[arg(long, value_delimiter = ',', default_value = "0,0.1,0.2,0.3")]
+    #[arg(long, value_delimiter = ',', default_value = "0,0.15,0.3")]
     slips: Vec<f64>,
+    /// What every run plans on: the fused view (`perceived`, the product) or the scenario's
+    /// known model (`model`, the baseline).
+    #[arg(long, value_enum, default_value = "perceived")]
+    plan_on: crate::session::PlanOn,
     /// The seed the tasks are drawn from.
     #[arg(long, default_value_t = 0)]
     task_seed: u64,
@@ -65,6 +69,7 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         task_seed: args.task_seed,
         ranges: TaskRanges::default(),
         out: args.out.clone(),
+        plan_on: args.plan_on,
     };
     if args.planning_only {
         return planning_only(args, &config, &pool);
@@ -110,6 +115,7 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         slips,
         task_seed: args.task_seed,
         max_pushes: args.max_pushes,
+        plan_on: args.plan_on,
         interrupted: was_interrupted,
     };
     if let Some(warning) = write_reports(&args.out, &header, &prepared, &runs, &summary)? {

@@ -63,6 +63,8 @@ pub struct EvalConfig {
     pub ranges: TaskRanges,
     /// Where the task files go (`OUT/tasks`).
     pub out: PathBuf,
+    /// What the runs plan on (`[perception] plan_on` of every task file).
+    pub plan_on: crate::session::PlanOn,
 }
 
 /// The evaluation ready to run.
@@ -114,7 +116,7 @@ pub fn prepare(config: &EvalConfig, pool: &rayon::ThreadPool) -> Result<Prepared
             for &slip in &config.slips {
                 let name = format!("{}_task{}_slip{slip}", scenario.name, task.index);
                 let scenario_file = tasks_folder.join(format!("{name}.toml"));
-                let scenario_toml = task_scenario_toml(text, &scenario.path, &name, task, slip)?;
+                let scenario_toml = task_scenario_toml(text, &scenario.path, &name, task, slip, config.plan_on)?;
                 std::fs::write(&scenario_file, &scenario_toml).map_err(|e| Error::io(&scenario_file, e))?;
                 for seed in 0..config.seeds {
                     for mode in Mode::BOTH {

@@ -20,6 +20,8 @@ pub struct EvalHeader {
     pub task_seed: u64,
     /// The bound on pushes of every run.
     pub max_pushes: usize,
+    /// What the runs planned on.
+    pub plan_on: crate::session::PlanOn,
     /// Whether the evaluation was stopped before every run was made.
     pub interrupted: bool,
 }
@@ -31,10 +33,11 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
     let _ = writeln!(md, "# inhand eval\n");
     let _ = writeln!(
         md,
-        "{runs} runs: up to {} random reachable tasks per object × {} seed(s) × slip {} × closed and open loop; tasks drawn from seed {}, at most {} pushes a run (inhand {}).{}\n",
+        "{runs} runs: up to {} random reachable tasks per object × {} seed(s) × slip {} × closed and open loop, planning on the {} model; tasks drawn from seed {}, at most {} pushes a run (inhand {}).{}\n",
         header.tasks,
         header.seeds,
         list(&header.slips),
+        header.plan_on.as_str(),
         header.task_seed,
         header.max_pushes,
         env!("CARGO_PKG_VERSION"),

@@ -3,6 +3,7 @@
 //! `inhand run --scenario tasks/<file> --seed S [--open-loop]` repeats any run exactly.
 
 use super::tasks::EvalTask;
+use crate::session::PlanOn;
 use crate::{Error, Result};
 use std::path::Path;
 use toml::{Table, Value};
@@ -11,9 +12,10 @@ use toml::{Table, Value};
 const OBJECT_FILE_KEYS: [&str; 5] = ["mesh", "cloud", "depth", "intrinsics", "mask"];
 
 /// The TOML of the scenario at `path` (whose text is `text`) with `task` as its `[grasp]` and
-/// `[goal]`, the push errors `[sim] slip` and `rotation_slip` both set to `slip`, and its object's
-/// files named by absolute paths (so the file works from any folder).
-pub fn task_scenario_toml(text: &str, path: &Path, name: &str, task: &EvalTask, slip: f64) -> Result<String> {
+/// `[goal]`, the push errors `[sim] slip` and `rotation_slip` both set to `slip`, `[perception]
+/// plan_on` set to `plan_on`, and its object's files named by absolute paths (so the file works
+/// from any folder).
+pub fn task_scenario_toml(text: &str, path: &Path, name: &str, task: &EvalTask, slip: f64, plan_on: PlanOn) -> Result<String> {
     let mut table: Table = toml::from_str(text).map_err(|e| Error::file(path, e.message().replace('\n', " ")))?;
     let folder = std::path::absolute(path.parent().unwrap_or(Path::new("."))).map_err(|e| Error::io(path, e))?;
     if let Some(Value::Table(object)) = table.get_mut("object") {
@@ -46,6 +48,9 @@ pub fn task_scenario_toml(text: &str, path: &Path, name: &str, task: &EvalTask, 
     let Value::Table(sim) = sim else { return Err(Error::file(path, "[sim] must be a table")) };
     sim.insert("slip".into(), Value::Float(slip));
     sim.insert("rotation_slip".into(), Value::Float(slip));
+    let perception = table.entry("perception").or_insert_with(|| Value::Table(Table::new()));
+    let Value::Table(perception) = perception else { return Err(Error::file(path, "[perception] must be a table")) };
+    perception.insert("plan_on".into(), Value::String(plan_on.as_str().into()));
     let header = format!(
         "# Task {} ({:?}) of `inhand eval` on {}, slip {slip}.\n",
         task.index,
@@ -79,7 +84,7 @@ mod tests {
             goal_offset: Vector2::new(0.05, -0.01),
             goal_angle: -0.3,
         };
-        let text = task_scenario_toml(original, Path::new("/data/objects/m.toml"), "m_task2", &task, 0.3).unwrap();
+        let text = task_scenario_toml(original, Path::new("/data/objects/m.toml"), "m_task2", &task, 0.3, PlanOn::Model).unwrap();
         let scenario = Scenario::parse(&text, Path::new("/elsewhere/tasks/m_task2.toml")).unwrap();
         assert_eq!(scenario.name, "m_task2");
         assert_eq!(scenario.grasp, task.grasp);
@@ -87,5 +92,8 @@ mod tests {
         assert_eq!(scenario.goal.angle, -0.3);
         assert_eq!((scenario.sim.slip, scenario.sim.rotation_slip), (0.3, 0.3));
         assert_eq!(scenario.object.source, crate::scenario::ObjectSource::Mesh("/data/objects/meshes/m.stl".into()));
+        assert_eq!(scenario.perception.plan_on, PlanOn::Model, "the baseline's choice is written, not the default");
+        let perceived = task_scenario_toml(original, Path::new("/data/objects/m.toml"), "m_task2", &task, 0.3, PlanOn::Perceived).unwrap();
+        assert_eq!(Scenario::parse(&perceived, Path::new("/t.toml")).unwrap().perception.plan_on, PlanOn::Perceived);
     }
 }

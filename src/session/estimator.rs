@@ -45,20 +45,31 @@ pub struct PerceptionConfig {
     /// An estimate whose contact lies further than this from the model's surface means the
     /// object left the grasp, metres.
     pub lost_distance_m: f64,
-    /// What a simulated session re-plans on: the scenario's object model (`"model"`, default:
-    /// the object is known, perception says where it sits) or the fused view (`"perceived"`).
+    /// What a session plans on: the fused model of the frames seen so far (`"perceived"`,
+    /// default: the object may be novel, as a user's is) or the scenario's object model
+    /// (`"model"`: the known-object baseline, perception only says where it sits).
     pub plan_on: PlanOn,
 }
 
-/// The `[perception] plan_on` choice.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+/// The `[perception] plan_on` choice (and `inhand eval --plan-on`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum PlanOn {
-    /// The scenario's mesh or shape, sampled.
+    /// The fused model of the frames seen so far, with the space they observed.
     #[default]
-    Model,
-    /// The fused model of the frames seen so far.
     Perceived,
+    /// The scenario's mesh or shape, sampled.
+    Model,
+}
+
+impl PlanOn {
+    /// The name in scenario files: `perceived` or `model`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlanOn::Perceived => "perceived",
+            PlanOn::Model => "model",
+        }
+    }
 }
 
 impl Default for PerceptionConfig {
@@ -80,7 +91,7 @@ impl Default for PerceptionConfig {
             fusion: FusionConfig::default(),
             motion_hypotheses: vec![1.0, 0.6, 1.4, 0.25, 1.8, 0.0],
             lost_distance_m: 0.02,
-            plan_on: PlanOn::Model,
+            plan_on: PlanOn::default(),
         }
     }
 }

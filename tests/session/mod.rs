@@ -3,5 +3,6 @@
 mod closed_loop;
 mod faults;
 mod open_loop;
+mod perceived;
 mod recording;
 mod support;

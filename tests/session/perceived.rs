@@ -1,0 +1,65 @@
+//! Planning on what the camera sees (the default): the loop plans on the fused view, and when
+//! nothing it has seen gives a plan it turns the held object to look from another view first.
+
+use crate::support::{inhand, repo_path};
+
+fn json(text: &str) -> serde_json::Value {
+    serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
+}
+
+/// The plug box's goal needs a push on a face the first view sees edge-on: with the known mesh
+/// the loop plans at once; on the perceived view it must look from another view first.
+#[test]
+fn a_goal_unplannable_on_the_first_view_is_reached_after_a_look_and_replays_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mcap, rrd) = (dir.path().join("session.mcap"), dir.path().join("session.rrd"));
+    let scenario = repo_path("scenarios/paper_plug_box.toml");
+    let (code, stdout, stderr) = inhand(&[
+        "run", "--scenario", scenario.to_str().unwrap(), "--seed", "0", "--mcap", mcap.to_str().unwrap(), "--rrd",
+        rrd.to_str().unwrap(), "--json",
+    ]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert_eq!(json(&stdout)["verdict"], "reached", "{stdout}");
+
+    let recording = inhand::record::read_recording(&mcap).unwrap();
+    let decisions: Vec<&str> = recording.steps.iter().map(|s| s.decision.as_str()).collect();
+    let look = decisions.iter().position(|d| d.starts_with("look:")).unwrap_or_else(|| panic!("no look in {decisions:?}"));
+    assert_eq!(look, 0, "the first view gives no plan: {decisions:?}");
+    assert!(recording.steps[look].plan.is_none() && recording.steps[look].estimate.is_some());
+    // The turn is recorded: the joint states between the look and the next frame move the arms.
+    let look_time = recording.steps[look].time;
+    let next_frame = recording.frames.iter().find(|f| f.step > look).expect("a frame after the look");
+    let turning: Vec<_> =
+        recording.robot_states.iter().filter(|s| s.time > look_time && s.time <= next_frame.frame.timestamp).collect();
+    assert!(turning.len() >= 5, "{} joint states during the turn", turning.len());
+    let (first, last) = (turning.first().unwrap(), turning.last().unwrap());
+    let moved = first.joint_positions.iter().zip(&last.joint_positions).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(moved > 0.05, "the arms moved by at most {moved} rad during the turn");
+
+    for file in [&mcap, &rrd] {
+        let (code, stdout, stderr) = inhand(&["replay", file.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 0, "{stderr}");
+        let replay = json(&stdout);
+        let steps = replay["steps"].as_array().unwrap();
+        assert!(steps.len() >= 3, "{replay}");
+        assert!(replay["max_contact_diff_m"].as_f64().unwrap() <= 1e-5, "{replay}");
+        assert!(replay["max_angle_diff_rad"].as_f64().unwrap() <= 1e-5, "{replay}");
+        let planned = recording.steps.iter().filter(|s| s.plan.is_some()).count();
+        assert_eq!(steps.iter().filter(|s| s["pushes_planned"].as_u64().unwrap() > 0).count(), planned, "{replay}");
+    }
+}
+
+/// The same task planned on the known mesh (the baseline) needs no look.
+#[test]
+fn the_known_model_baseline_plans_without_looking() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo_path("scenarios/paper_plug_box.toml")).unwrap();
+    let scenario = dir.path().join("plug_box_model.toml");
+    std::fs::write(&scenario, format!("{text}\n[perception]\nplan_on = \"model\"\n")).unwrap();
+    let mcap = dir.path().join("session.mcap");
+    let (code, stdout, stderr) =
+        inhand(&["run", "--scenario", scenario.to_str().unwrap(), "--seed", "0", "--mcap", mcap.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let recording = inhand::record::read_recording(&mcap).unwrap();
+    assert!(recording.steps.iter().all(|s| !s.decision.starts_with("look:")));
+}
