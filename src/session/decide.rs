@@ -139,16 +139,12 @@ pub(super) fn guesses_after(config: &SessionConfig, object_in_fingertip: &Pose, 
 }
 
 /// Where the loop turns the held object, when a perceived model gives no plan, to look from
-/// another view: yaw offsets from the first view about the base frame's vertical through F,
-/// radians, in order (one side, the other, further). A chosen schedule: the camera looks at the
+/// another view: yaw offsets about the base frame's vertical through F from where the object
+/// was when planning stalled (the first view, or the last push's end), radians, in order (one
+/// side, the other, further). A chosen schedule: the camera looks at the
 /// hand from one side, so half a radian either way shows faces the first view saw edge-on.
 pub(super) const VIEW_TURNS: [f64; 3] = [0.5, -0.5, 1.0];
 
-/// How a look step's decision starts, in the recordings (replay keys on it).
+/// How a look step's decision starts, in the recordings (replay keys on it: the next view is
+/// observed held, [`super::GraspEstimator::observe_held`]).
 pub(super) const LOOK_DECISION: &str = "look:";
-
-/// After a look from another view (the grasp untouched): the estimate is the expected pose and
-/// the one registration guess.
-pub(super) fn guesses_after_look(object_in_fingertip: &Pose) -> (Pose, Vec<Pose>) {
-    (*object_in_fingertip, vec![*object_in_fingertip])
-}

@@ -231,6 +231,32 @@ impl GraspEstimator {
         self.fuse(&view_world, (frame, depth), object_in_world, robot, Some(result))
     }
 
+    /// Observes `frame` after the loop moved the object with the grasp untouched (a look from
+    /// another view): nothing pushed the object, so it sits where `held` (the estimate before the
+    /// move) says, at the new fingertip pose (forward kinematics); the view is fused there and
+    /// the estimate keeps `held`'s uncertainty. Registering instead would have to match a view
+    /// that shows what the model has not seen yet, the very reason to look.
+    pub fn observe_held(&mut self, frame: &DepthFrame, robot: &RobotView, held: &GraspEstimate) -> Result<Observation> {
+        self.frames_seen += 1;
+        let (view_world, depth) = match self.object_view(frame, robot) {
+            Ok(view) => view,
+            Err(Error::InvalidCloud(why)) => return Ok(Observation::Failed(format!("no object in view: {why}"))),
+            Err(e) => return Err(e),
+        };
+        let object_in_world = robot.fingertip_in_world * held.object_in_fingertip;
+        Ok(match self.fuse(&view_world, (frame, depth), object_in_world, robot, None)? {
+            Observation::Estimated(estimate) => Observation::Estimated(Estimate {
+                grasp: GraspEstimate {
+                    position_sigma_m: held.position_sigma_m,
+                    angle_sigma_rad: held.angle_sigma_rad,
+                    ..estimate.grasp
+                },
+                ..estimate
+            }),
+            other => other,
+        })
+    }
+
     /// Fuses a trusted view into the model, and its frame (with its filtered depth) into the
     /// observed space.
     fn fuse(
@@ -249,7 +275,8 @@ impl GraspEstimator {
         let grasp = estimate_grasp(&object_in_world, &robot.fingertip_in_world, &self.plane, registration.as_ref().unwrap_or(&exact));
         let grasp = match registration {
             Some(_) => grasp,
-            // The first view defines the model at the known initial grasp: no registration error.
+            // The first view defines the model at the known initial grasp: no registration error
+            // (a held view keeps the uncertainty it had, [`Self::observe_held`]).
             None => GraspEstimate { position_sigma_m: 0.0, angle_sigma_rad: 0.0, ..grasp },
         };
         let nearest = model

@@ -66,7 +66,8 @@ pub struct SessionConfig {
     /// Re-plans around unreachable push points before `no_plan`.
     pub max_unreachable: usize,
     /// Views of a perceived model the loop may turn the object to when nothing it has seen
-    /// gives a plan (look before planning), before `no_plan`; at most three (a fixed schedule of turns).
+    /// gives a plan (look before planning), before `no_plan`, counted since the last executed
+    /// push; at most three (a fixed schedule of turns).
     pub max_view_turns: usize,
     /// Pushes in a row whose guarded approach found no object (the pusher is not where the
     /// controller believes) before the loop stops with `no_plan`.

@@ -70,6 +70,7 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
     recorder.start(info)?;
     let mut expected = task.initial_object_in_fingertip;
     let mut guesses = vec![expected];
+    let mut held_after_look = None;
     let mut steps = Vec::new();
     for record in &recording.steps {
         for frame in recording.frames.iter().filter(|f| f.step == record.step) {
@@ -82,9 +83,14 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
                 fingertip_in_world: decide::fingertip_in_world(&model, robot, &joints, fingers),
                 bodies: gripper_bodies(&model, &joints, fingers),
             };
-            let Observation::Estimated(estimate) = estimator.observe(&frame.frame, &view, &expected, &guesses)? else {
+            let observation = match &held_after_look {
+                Some(held) => estimator.observe_held(&frame.frame, &view, held)?,
+                None => estimator.observe(&frame.frame, &view, &expected, &guesses)?,
+            };
+            let Observation::Estimated(estimate) = observation else {
                 continue;
             };
+            held_after_look = None;
             planning.observed(&mut estimator)?;
             if let Some(cloud) = estimator.model_cloud() {
                 recorder.object_model(record.step, record.time, &cloud, &estimate.object_in_world)?;
@@ -92,7 +98,7 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
             let object_in_fingertip = estimate.grasp.object_in_fingertip;
             let mut replayed = compare(record, &estimate.grasp.grasp);
             if record.decision.starts_with(decide::LOOK_DECISION) {
-                (expected, guesses) = decide::guesses_after_look(&object_in_fingertip);
+                held_after_look = Some(estimate.grasp.clone());
             }
             if let Some(recorded_plan) = &record.plan {
                 let avoid: Vec<Point3<f64>> = record.avoided.iter().map(|p| Point3::from(*p)).collect();

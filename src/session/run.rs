@@ -74,6 +74,7 @@ pub fn run_session(
         missed_in_a_row: 0,
         view_turns: 0,
         view_offset: 0.0,
+        held_after_look: None,
     };
     let result = session.run(info.seed);
     let outcome = match &result {
@@ -107,9 +108,12 @@ struct Session<'a> {
     last_frame_times: Vec<f64>,
     /// Executed pushes in a row whose guarded approach touched nothing.
     missed_in_a_row: usize,
-    /// Looks from another view so far, and the object's yaw from the first view, radians.
+    /// Looks from another view since the last executed push, and the object's yaw then and
+    /// now from where that push left it, radians.
     view_turns: usize,
     view_offset: f64,
+    /// After a look: the estimate the next view is fused at (the grasp was not touched).
+    held_after_look: Option<GraspEstimate>,
 }
 
 /// What one observation left the loop with.
@@ -147,10 +151,7 @@ impl Session<'_> {
             let (plan, push_record) = loop {
                 let plan = match self.plan(&object_in_fingertip, &estimate.grasp, &avoid)? {
                     Ok(plan) => plan,
-                    Err(Verdict::NoPlan) if self.look_from_another_view(&estimate)? => {
-                        (expected, guesses) = decide::guesses_after_look(&object_in_fingertip);
-                        continue 'cycle;
-                    }
+                    Err(Verdict::NoPlan) if self.look_from_another_view(&estimate)? => continue 'cycle,
                     Err(verdict) => {
                         self.record(Some(&estimate), None, None, verdict.as_str())?;
                         return Ok(verdict);
@@ -255,8 +256,13 @@ impl Session<'_> {
                 return Ok(Seen::Stop(Verdict::PerceptionFailed));
             };
             self.recorder.depth_frame(self.step, &frame)?;
-            match self.estimator.observe(&frame, &view, expected, guesses)? {
+            let observation = match &self.held_after_look {
+                Some(held) => self.estimator.observe_held(&frame, &view, held)?,
+                None => self.estimator.observe(&frame, &view, expected, guesses)?,
+            };
+            match observation {
                 Observation::Estimated(estimate) => {
+                    self.held_after_look = None;
                     self.planning.observed(&mut self.estimator)?;
                     if let Some(model) = self.estimator.model_cloud() {
                         self.recorder.object_model(self.step, self.clock, &model, &estimate.object_in_world)?;
@@ -306,6 +312,7 @@ impl Session<'_> {
         if !matches!(self.config.planning_model, super::PlanningModel::Perceived) || self.view_turns >= budget {
             return Ok(false);
         }
+        // The schedule is relative to where the object was when planning stalled.
         let angle = decide::VIEW_TURNS[self.view_turns] - self.view_offset;
         let decision = format!(
             "{} no plan on what has been seen; turning the object {angle:+.2} rad about the vertical for view {} of {budget}",
@@ -326,6 +333,7 @@ impl Session<'_> {
         self.clock += report.duration;
         self.view_offset += report.turned;
         self.view_turns += 1;
+        self.held_after_look = Some(estimate.grasp.clone());
         self.robot_view()?;
         Ok(true)
     }
@@ -371,6 +379,8 @@ impl Session<'_> {
         tracing::info!(step = self.step, executed, "push {index}: {}", lines.join("; "));
         if executed {
             self.pushes += 1;
+            // The object moved: a new stall may look from every view again.
+            (self.view_turns, self.view_offset) = (0, 0.0);
         }
         self.robot_view()?;
         Ok(PushRecord {
