@@ -12,6 +12,7 @@
 //! [`planning_census`] plans tasks drawn the same way, without the planner filter, and counts
 //! what the planner makes of them (`--planning-only`).
 
+mod causes;
 mod census;
 mod plot;
 mod report;
@@ -20,6 +21,7 @@ mod summary;
 mod task_file;
 mod tasks;
 
+pub use causes::FailureCause;
 pub use census::{census, census_json, census_markdown, CensusRow};
 pub use report::{runs_json, summary_json, summary_markdown, EvalHeader};
 pub use runs::{run_all, Mode, RunRecord, RunSpec};

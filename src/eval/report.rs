@@ -61,6 +61,13 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
         let verdicts: Vec<String> = stats.verdicts.iter().map(|(verdict, n)| format!("{verdict} {n}")).collect();
         let _ = writeln!(md, "| {} | {} |", mode.label(), verdicts.join(", "));
     }
+    let _ = writeln!(md, "\n## Why the runs failed\n");
+    let _ = writeln!(md, "`no_plan_at_start`: no plan before the first push (first view and every look); `no_plan_part_way`: none after some pushes; `registration`: no trusted estimate in a row of looks; `push_budget`: `max_pushes`; `false_reached`: the loop said reached while the true grasp was not.\n");
+    let _ = writeln!(md, "| mode | causes | false reached |\n|---|---|---|");
+    for (mode, stats) in Mode::BOTH.iter().zip(&summary.overall) {
+        let causes: Vec<String> = stats.failures.iter().map(|(cause, n)| format!("{cause} {n}")).collect();
+        let _ = writeln!(md, "| {} | {} | {} |", mode.label(), causes.join(", "), stats.false_reached);
+    }
     let _ = writeln!(md, "\n## Success rate against slip, every object\n");
     let _ = writeln!(md, "| slip | closed loop | open loop |\n|---|---|---|");
     for level in &summary.slips {

@@ -2,6 +2,7 @@
 //! percentile of the final position and angle errors, and the mean pushes and re-plans; and the
 //! success rate at each slip level.
 
+use super::causes::FailureCause;
 use super::runs::{Mode, RunRecord};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -31,6 +32,10 @@ pub struct ModeStats {
     pub mean_replans: Option<f64>,
     /// How the runs ended: each verdict (and `error`) with its count.
     pub verdicts: BTreeMap<String, usize>,
+    /// Why the failed runs failed ([`FailureCause`] names) with their counts.
+    pub failures: BTreeMap<String, usize>,
+    /// Runs the loop called reached while the true grasp was not (the target is zero).
+    pub false_reached: usize,
 }
 
 impl ModeStats {
@@ -47,6 +52,11 @@ impl ModeStats {
             let verdict = run.outcome.as_ref().map_or("error", |o| o.verdict.as_str());
             *verdicts.entry(verdict.to_string()).or_insert(0) += 1;
         }
+        let mut failures = BTreeMap::new();
+        for cause in runs.iter().filter_map(|r| FailureCause::of(r)) {
+            *failures.entry(cause.as_str().to_string()).or_insert(0) += 1;
+        }
+        let false_reached = failures.get(FailureCause::FalseReached.as_str()).copied().unwrap_or(0);
         let mean = |values: Vec<f64>| (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64);
         Self {
             runs: runs.len(),
@@ -60,6 +70,8 @@ impl ModeStats {
             mean_pushes: mean(outcomes.iter().map(|o| o.pushes_executed as f64).collect()),
             mean_replans: mean(outcomes.iter().map(|o| o.replans as f64).collect()),
             verdicts,
+            failures,
+            false_reached,
         }
     }
 }
@@ -162,11 +174,27 @@ mod tests {
         assert_eq!(closed.mean_replans, Some(3.0));
         assert_eq!(closed.verdicts.get("error"), Some(&1));
         assert_eq!(closed.verdicts.get("reached"), Some(&2));
+        assert_eq!(closed.failures.get("error"), Some(&1));
+        assert_eq!(open.failures.get("push_budget"), Some(&1), "{:?}", open.failures);
+        assert_eq!((closed.false_reached, open.false_reached), (0, 0));
         let a = &summary.objects[0].modes;
         assert_eq!((a[0].successes, a[0].runs, a[1].successes, a[1].runs), (2, 2, 0, 1));
         let slip_03 = &summary.slips[1];
         assert_eq!((slip_03.slip, slip_03.modes[0].runs, slip_03.modes[1].runs), (0.3, 1, 1));
         assert_eq!(summary.slips[0].modes[1].successes, 1);
+    }
+
+    #[test]
+    fn a_reached_verdict_on_a_grasp_outside_the_test_is_a_false_reached() {
+        let mut false_success = run(0, 0.0, Mode::ClosedLoop, Ok((false, 0.03)));
+        let mut stalled = run(0, 0.0, Mode::ClosedLoop, Ok((false, 0.05)));
+        false_success.outcome.as_mut().unwrap().verdict = Verdict::Reached;
+        let outcome = stalled.outcome.as_mut().unwrap();
+        (outcome.verdict, outcome.pushes_executed) = (Verdict::NoPlan, 0);
+        let stats = ModeStats::of([&false_success, &stalled]);
+        assert_eq!(stats.false_reached, 1);
+        assert_eq!(stats.failures.get("false_reached"), Some(&1));
+        assert_eq!(stats.failures.get("no_plan_at_start"), Some(&1));
     }
 
     #[test]
