@@ -1,7 +1,7 @@
 //! Perception benchmarks.
 //!
 //! - `icp_peer_export/*`: our ICP on exactly the clouds of the peer benchmark
-//!   (`../shared/tools/bench_peers.py --shape depthview --trans-m 0.01 --export-dir DIR`), with
+//!   (`bench_peers.py --shape depthview --trans-m 0.01 --export-dir DIR`, a peer script not shipped here), with
 //!   `INHAND_PEER_EXPORT=DIR` (skipped when unset); prints a `RESULT` line with the final error.
 //!   `tools/bench_icp_peers.sh` runs it next to the peers and prints the side-by-side table.
 //! - Self-generated data (a 512×424 Kinect v2 frame of the procedural hammer at 0.6 m in front of

@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
 # Side-by-side ICP table: ours (benches/perception.rs) and the peers of
-# ../shared/tools/bench_peers.py (small_gicp, Open3D, KISS-ICP), on the same clouds
+# the peer script bench_peers.py (small_gicp, Open3D, KISS-ICP; not shipped here), on the same clouds
 # (`--shape depthview --trans-m 0.01`: a Kinect v2 view of a hammer at 0.6 m, ~4,700 points,
 # against a 50,000-point model), 1 and 2 threads, registration time and final error.
 #
 # Usage:   tools/bench_icp_peers.sh [extra bench_peers.py args...]
-# Set-up:  python3 -m venv /work/venv-peers
-#          /work/venv-peers/bin/pip install numpy scipy small_gicp open3d kiss-icp
+# Set-up:  python3 -m venv /var/tmp/venv-peers
+#          /var/tmp/venv-peers/bin/pip install numpy scipy small_gicp open3d kiss-icp
 #          apt-get install -y libusb-1.0-0          # the open3d wheel links libusb-1.0
-# Environment: PEERS_PYTHON (default /work/venv-peers/bin/python), BENCH_PEERS (path of
-#          bench_peers.py, default ../shared/tools/bench_peers.py beside the repository),
+# Environment: PEERS_PYTHON (default /var/tmp/venv-peers/bin/python), BENCH_PEERS (path of
+#          bench_peers.py, required),
 #          CARGO_TARGET_DIR as usual. Peer code is not vendored: it comes from the venv.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
-python="${PEERS_PYTHON:-/work/venv-peers/bin/python}"
-bench_peers="${BENCH_PEERS:-$here/../shared/tools/bench_peers.py}"
+python="${PEERS_PYTHON:-/var/tmp/venv-peers/bin/python}"
+bench_peers="${BENCH_PEERS:?set BENCH_PEERS to the path of bench_peers.py}"
 export_dir="$(mktemp -d)"
 trap 'rm -rf "$export_dir"' EXIT
 

@@ -1,4 +1,4 @@
-//! The ABB YuMi (IRB 14000) model: the numbers of `../shared/data/yumi/urdf/yumi.urdf`
+//! The ABB YuMi (IRB 14000) model: the numbers of `data/yumi/urdf/yumi.urdf`
 //! (Orebro University yumi_description, BSD-3-Clause) and the fingertip frames of its
 //! parallel gripper.
 //!

@@ -4,7 +4,7 @@ use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of Algorithms 1-3. Defaults are the paper's values (section V) and the YuMi
-/// finger (`shared/data/yumi`: the coarse finger mesh is 10.9 × 21.2 × 52.2 mm).
+/// finger (`data/yumi`: the coarse finger mesh is 10.9 × 21.2 × 52.2 mm).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerConfig {

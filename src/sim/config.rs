@@ -92,7 +92,7 @@ impl SimConfig {
 
 /// Box sizes of the grippers (full extents, metres), in the fingertip frames: x along the finger
 /// towards the gripper base, y across the finger, z along the closing axis. Defaults are the
-/// YuMi's (`shared/data/README.md`: finger 10.9 × 21.2 × 52.2 mm).
+/// YuMi's (`data/README.md`: finger 10.9 × 21.2 × 52.2 mm).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GripperGeometry {

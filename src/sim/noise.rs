@@ -1,4 +1,5 @@
-//! The depth camera's imperfections (Kinect v2, section V; `shared/data/README.md`): noise
+//! The depth camera's imperfections (Kinect v2, section V: 512×424, f ≈ 365 px, 0.5-4.5 m, about
+//! 1-2 mm of noise at 1 m, readings missing at edges and on dark or shiny surfaces): noise
 //! growing with the square of the distance, no reading at grazing incidence, at depth
 //! discontinuities (the "flying pixels" a real sensor drops) and outside the working range.
 

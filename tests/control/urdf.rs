@@ -37,7 +37,7 @@ fn tag<'a>(block: &'a str, name: &str) -> Option<&'a str> {
 }
 
 fn parse_joints() -> Vec<UrdfJoint> {
-    let text = std::fs::read_to_string(crate::support::shared_data("yumi/urdf/yumi.urdf")).expect("the YuMi URDF reads");
+    let text = std::fs::read_to_string(crate::support::data_file("yumi/urdf/yumi.urdf")).expect("the YuMi URDF reads");
     let mut joints = Vec::new();
     let mut rest = text.as_str();
     while let Some(start) = rest.find("<joint name=") {

@@ -1,6 +1,6 @@
 //! The valid inputs the fuzz targets mutate, built once per test process.
 
-use crate::support::{repo_path, shared_data};
+use crate::support::{data_file, repo_path};
 use inhand::cloud::PointCloud;
 use inhand::geometry::Pose;
 use inhand::nalgebra::Point3;
@@ -24,7 +24,7 @@ pub(crate) fn scenario_texts() -> &'static [String] {
 /// The real OpenNI2 depth PNG.
 pub(crate) fn depth_png() -> &'static [u8] {
     static BYTES: OnceLock<Vec<u8>> = OnceLock::new();
-    BYTES.get_or_init(|| std::fs::read(shared_data("real-depth/openni2_depth_mm_16bit.png")).expect("readable"))
+    BYTES.get_or_init(|| std::fs::read(data_file("real-depth/openni2_depth_mm_16bit.png")).expect("readable"))
 }
 
 /// Meshes and clouds: a small binary STL (the first 200 triangles of the YCB gelatin box), an
@@ -32,7 +32,7 @@ pub(crate) fn depth_png() -> &'static [u8] {
 pub(crate) fn geometry() -> &'static [(&'static str, Vec<u8>)] {
     static FILES: OnceLock<Vec<(&'static str, Vec<u8>)>> = OnceLock::new();
     FILES.get_or_init(|| {
-        let stl = std::fs::read(shared_data("ycb/009_gelatin_box.stl")).expect("readable");
+        let stl = std::fs::read(data_file("ycb/009_gelatin_box.stl")).expect("readable");
         let mut small_stl = stl[..80].to_vec();
         small_stl.extend_from_slice(&200u32.to_le_bytes());
         small_stl.extend_from_slice(&stl[84..84 + 200 * 50]);

@@ -11,7 +11,7 @@ use opencv::imgcodecs;
 use std::path::{Path, PathBuf};
 
 fn real_frame_path() -> PathBuf {
-    crate::support::shared_data("real-depth/openni2_depth_mm_16bit.png")
+    crate::support::data_file("real-depth/openni2_depth_mm_16bit.png")
 }
 
 fn openni2() -> CameraIntrinsics {

@@ -7,10 +7,10 @@ use inhand::parry3d::query::{Ray, RayCast};
 use inhand::parry3d::shape::TriMesh;
 use inhand::perception::{CameraIntrinsics, DepthFrame, back_project};
 
-/// A YCB mesh from the shared data folder.
+/// A YCB mesh shipped under `data/ycb`.
 pub(super) fn ycb(name: &str) -> TriMesh {
-    let path = crate::support::shared_data(&format!("ycb/{name}.stl"));
-    load_mesh(&path, 1.0).expect("the shared YCB meshes are readable")
+    let path = crate::support::data_file(&format!("ycb/{name}.stl"));
+    load_mesh(&path, 1.0).expect("the shipped YCB meshes are readable")
 }
 
 /// The centre of a mesh's bounding box (object frame).

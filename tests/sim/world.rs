@@ -43,7 +43,7 @@ fn grasp_is_settled_onto_the_surface_and_refused_off_the_object() {
 
 #[test]
 fn ycb_mesh_in_metres_is_held_seen_and_pushed() {
-    let path = crate::support::shared_data("ycb/009_gelatin_box.stl");
+    let path = crate::support::data_file("ycb/009_gelatin_box.stl");
     let object = ObjectModel::from_mesh(load_mesh(&path, 1.0).unwrap());
     let aabb = object.mesh().local_aabb();
     let above = Point3::new(aabb.center().x, aabb.center().y, aabb.maxs.z + 0.01);

@@ -17,19 +17,9 @@ pub(crate) fn repo_path(relative: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(relative)
 }
 
-/// A file of the workplace's real data (`../shared/data` beside the repository, or the folder
-/// `INHAND_SHARED_DATA` names); a clear failure when it is not there.
-pub(crate) fn shared_data(relative: &str) -> PathBuf {
-    let root = std::env::var_os("INHAND_SHARED_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    let path = root.join(relative);
-    assert!(
-        path.exists(),
-        "real test data {} not found: these tests read ../shared/data beside the checkout (or set INHAND_SHARED_DATA)",
-        path.display()
-    );
-    path
+/// A file of the real data shipped under `data/` (`data/README.md` says where each comes from).
+pub(crate) fn data_file(relative: &str) -> PathBuf {
+    repo_path(&format!("data/{relative}"))
 }
 
 /// A shipped scenario by file stem.
