@@ -24,6 +24,7 @@ deps:
 	@command -v $(CARGO) >/dev/null || { echo "cargo not found: install Rust 1.95 (rustup)" >&2; exit 1; }
 
 demo: deps
+	$(CARGO) build   # cargo's progress shows while the first build runs; the runs below are quiet
 	$(CARGO) run --quiet -- plan --scenario $(SCENARIO)
 	$(CARGO) run --quiet -- run --scenario $(SCENARIO) --rrd recordings/$(NAME).rrd --mcap recordings/$(NAME).mcap
 	@echo "view it: rerun recordings/$(NAME).rrd   (pip install rerun-sdk==0.36.3); replay it: cargo run -- replay recordings/$(NAME).mcap"
