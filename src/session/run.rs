@@ -320,15 +320,8 @@ impl Session<'_> {
             self.view_turns + 1
         );
         self.record(Some(estimate), None, None, &decision)?;
-        let mut arms = RecordedArms {
-            arms: &mut *self.robot,
-            recorder: &mut *self.recorder,
-            model: &self.model,
-            config: self.robot_config,
-            clock: self.clock,
-            since_recorded: 0.0,
-        };
-        let report = turn_held_object(&mut arms, self.robot_config, &nalgebra::Vector3::z_axis(), angle)?;
+        let config = self.robot_config;
+        let report = turn_held_object(&mut self.recorded_arms(), config, &nalgebra::Vector3::z_axis(), angle)?;
         tracing::info!(step = self.step, turned = report.turned, limit = ?report.stopped_by, "view turn");
         self.clock += report.duration;
         self.view_offset += report.turned;
@@ -336,6 +329,18 @@ impl Session<'_> {
         self.held_after_look = Some(estimate.grasp.clone());
         self.robot_view()?;
         Ok(true)
+    }
+
+    /// The arms, recording their state as they move from the session's clock on.
+    fn recorded_arms(&mut self) -> RecordedArms<'_> {
+        RecordedArms {
+            arms: &mut *self.robot,
+            recorder: &mut *self.recorder,
+            model: &self.model,
+            config: self.robot_config,
+            clock: self.clock,
+            since_recorded: 0.0,
+        }
     }
 
     fn joint_state(&self) -> (crate::control::JointVector, [f64; 2]) {
@@ -358,15 +363,8 @@ impl Session<'_> {
             &push.direction_object(&plan.plane),
             motion,
         )?;
-        let mut arms = RecordedArms {
-            arms: &mut *self.robot,
-            recorder: &mut *self.recorder,
-            model: &self.model,
-            config: self.robot_config,
-            clock: self.clock,
-            since_recorded: 0.0,
-        };
-        let report = execute_push(&mut arms, self.robot_config, &command)?;
+        let config = self.robot_config;
+        let report = execute_push(&mut self.recorded_arms(), config, &command)?;
         let (executed, lines) = match &report {
             PushReport::Unreachable { step, outcome } => (false, vec![format!("unreachable at {step:?}: {outcome:?}")]),
             PushReport::Executed { steps } => {
