@@ -33,11 +33,11 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
     let _ = writeln!(md, "# inhand eval\n");
     let _ = writeln!(
         md,
-        "{runs} runs: up to {} random reachable tasks per object × {} seed(s) × slip {} × closed and open loop, planning on the {} model; tasks drawn from seed {}, at most {} pushes a run (inhand {}).{}\n",
+        "{runs} runs: up to {} random reachable tasks per object × {} seed(s) × slip {} × closed and open loop, planning on {}; tasks drawn from seed {}, at most {} pushes a run (inhand {}).{}\n",
         header.tasks,
         header.seeds,
         list(&header.slips),
-        header.plan_on.as_str(),
+        header.plan_on.label(),
         header.task_seed,
         header.max_pushes,
         env!("CARGO_PKG_VERSION"),

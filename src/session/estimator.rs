@@ -70,6 +70,14 @@ impl PlanOn {
             PlanOn::Model => "model",
         }
     }
+
+    /// The words in reports.
+    pub fn label(self) -> &'static str {
+        match self {
+            PlanOn::Perceived => "the perceived model (the fused views)",
+            PlanOn::Model => "the scenario's known model",
+        }
+    }
 }
 
 impl Default for PerceptionConfig {
