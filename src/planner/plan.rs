@@ -112,6 +112,12 @@ impl Planner {
         self.space = Some(space);
     }
 
+    /// The observed space the slices read: only a partial model's (a full model has no unseen
+    /// space).
+    fn read_space(&self) -> Option<&dyn ObservedSpace> {
+        self.space.as_deref().filter(|_| self.coverage == Coverage::Partial)
+    }
+
     /// The model grew by a view: `cloud` is the new model and `delta` what changed from the
     /// previous one. Every kept index is updated in place.
     pub fn update_model(&mut self, cloud: impl Into<Arc<PointCloud>>, delta: &CloudDelta) {
@@ -134,7 +140,7 @@ impl Planner {
             if self.indices.len() >= KEPT_AXES {
                 self.indices.remove(0);
             }
-            let settings = IndexSettings::for_planner(&self.config, self.coverage, self.space.is_some());
+            let settings = IndexSettings::for_planner(&self.config, self.coverage, self.read_space().is_some());
             self.indices.push(SliceIndex::build(&self.cloud, axis, self.cell, settings));
             self.counters.builds += 1;
         }
@@ -153,9 +159,9 @@ impl Planner {
     /// The slice of kept index `i` through `contact`, reading the observed space when known.
     fn slice(&self, i: usize, contact: &Point3<f64>) -> Slice<'_> {
         let slice = Slice::new(&self.indices[i], contact, self.config.epsilon);
-        match (&self.space, self.coverage) {
-            (Some(space), Coverage::Partial) => slice.observing(space.as_ref()),
-            _ => slice,
+        match self.read_space() {
+            Some(space) => slice.observing(space),
+            None => slice,
         }
     }
 

@@ -205,6 +205,17 @@ impl GraspEstimator {
         Ok((object.with_normals(normals)?, depth))
     }
 
+    /// Counts `frame` and segments its object view ([`Self::object_view`]); a frame with no
+    /// object in it is the observation `Failed`.
+    fn next_view(&mut self, frame: &DepthFrame, robot: &RobotView) -> Result<std::result::Result<(PointCloud, Vec<u16>), Observation>> {
+        self.frames_seen += 1;
+        match self.object_view(frame, robot) {
+            Ok(view) => Ok(Ok(view)),
+            Err(Error::InvalidCloud(why)) => Ok(Err(Observation::Failed(format!("no object in view: {why}")))),
+            Err(e) => Err(e),
+        }
+    }
+
     /// Observes `frame`. The first observation defines the model with the known initial grasp
     /// `expected_object_in_fingertip`; later ones register to the model starting from each of
     /// `guesses` (object poses in F) and keep the best converged registration.
@@ -215,11 +226,9 @@ impl GraspEstimator {
         expected_object_in_fingertip: &Pose,
         guesses: &[Pose],
     ) -> Result<Observation> {
-        self.frames_seen += 1;
-        let (view_world, depth) = match self.object_view(frame, robot) {
+        let (view_world, depth) = match self.next_view(frame, robot)? {
             Ok(view) => view,
-            Err(Error::InvalidCloud(why)) => return Ok(Observation::Failed(format!("no object in view: {why}"))),
-            Err(e) => return Err(e),
+            Err(failed) => return Ok(failed),
         };
         let Some(target) = &self.target else {
             let object_in_world = robot.fingertip_in_world * expected_object_in_fingertip;
@@ -245,11 +254,9 @@ impl GraspEstimator {
     /// the estimate keeps `held`'s uncertainty. Registering instead would have to match a view
     /// that shows what the model has not seen yet, the very reason to look.
     pub fn observe_held(&mut self, frame: &DepthFrame, robot: &RobotView, held: &GraspEstimate) -> Result<Observation> {
-        self.frames_seen += 1;
-        let (view_world, depth) = match self.object_view(frame, robot) {
+        let (view_world, depth) = match self.next_view(frame, robot)? {
             Ok(view) => view,
-            Err(Error::InvalidCloud(why)) => return Ok(Observation::Failed(format!("no object in view: {why}"))),
-            Err(e) => return Err(e),
+            Err(failed) => return Ok(failed),
         };
         let object_in_world = robot.fingertip_in_world * held.object_in_fingertip;
         Ok(match self.fuse(&view_world, (frame, depth), object_in_world, robot, None)? {
