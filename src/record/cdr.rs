@@ -53,6 +53,11 @@ impl CdrWriter {
         self.bytes.extend_from_slice(&value.to_le_bytes());
     }
 
+    pub(crate) fn u64(&mut self, value: u64) {
+        self.align(8);
+        self.bytes.extend_from_slice(&value.to_le_bytes());
+    }
+
     pub(crate) fn f64(&mut self, value: f64) {
         self.align(8);
         self.bytes.extend_from_slice(&value.to_le_bytes());
@@ -161,6 +166,10 @@ impl<'a> CdrReader<'a> {
 
     pub(crate) fn i32(&mut self) -> CdrResult<i32> {
         self.array::<4>().map(i32::from_le_bytes)
+    }
+
+    pub(crate) fn u64(&mut self) -> CdrResult<u64> {
+        self.array::<8>().map(u64::from_le_bytes)
     }
 
     pub(crate) fn f64(&mut self) -> CdrResult<f64> {

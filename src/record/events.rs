@@ -1,5 +1,5 @@
-//! The events a session records: plain data with serde, so that MCAP topics (JSON) and replay
-//! reports share one definition. Poses are stored at full f64 precision.
+//! The events a session records: plain data with serde, so that the recordings (MCAP's
+//! `inhand_msgs`, the Rerun file's JSON fields) and replay reports share one definition. Poses are stored at full f64 precision.
 
 use crate::geometry::Pose;
 use nalgebra::{Quaternion, Translation3, UnitQuaternion};
@@ -177,6 +177,15 @@ pub enum Verdict {
 }
 
 impl Verdict {
+    /// Every verdict.
+    pub const ALL: [Verdict; 6] =
+        [Verdict::Reached, Verdict::RegraspNeeded, Verdict::NoPlan, Verdict::MaxPushes, Verdict::PerceptionFailed, Verdict::ObjectLost];
+
+    /// The verdict of [`Verdict::as_str`]'s string.
+    pub fn parse(text: &str) -> Option<Verdict> {
+        Self::ALL.into_iter().find(|v| v.as_str() == text)
+    }
+
     /// The stable string of the JSON interface.
     pub fn as_str(&self) -> &'static str {
         match self {

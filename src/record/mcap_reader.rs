@@ -177,11 +177,16 @@ fn intrinsics(info: &CameraInfo) -> CameraIntrinsics {
     }
 }
 
-impl Assembler {
-    fn json<T: for<'de> Deserialize<'de>>(topic: &str, data: &[u8]) -> std::result::Result<T, String> {
-        serde_json::from_slice(data).map_err(|e| format!("{topic}: {e}"))
+/// A `/inhand/*` message: CDR `inhand_msgs` (schema version 2), or JSON (version 1).
+fn session_message<T: Ros2Message + for<'de> Deserialize<'de>>(topic: &str, encoding: &str, data: &[u8]) -> std::result::Result<T, String> {
+    match encoding {
+        "cdr" => T::from_cdr(data).map_err(|e| format!("{topic}: {e}")),
+        "json" => serde_json::from_slice(data).map_err(|e| format!("{topic}: {e}")),
+        other => Err(format!("{topic} has message encoding {other:?} (expected cdr, or json in schema version 1)")),
     }
+}
 
+impl Assembler {
     fn metadata(&mut self, name: &str, entries: &BTreeMap<String, String>) -> std::result::Result<(), String> {
         if name == SESSION_METADATA {
             let json = entries.get("session_info_json").ok_or("the session metadata has no session_info_json")?;
@@ -190,11 +195,11 @@ impl Assembler {
         Ok(())
     }
 
-    fn message(&mut self, topic: &str, log_time: u64, data: &[u8]) -> std::result::Result<(), String> {
+    fn message(&mut self, topic: &str, encoding: &str, log_time: u64, data: &[u8]) -> std::result::Result<(), String> {
         match topic {
-            topics::FRAME => self.frame_stamp = Some((log_time, Self::json(topic, data)?)),
-            topics::STEP => self.steps.push(Self::json(topic, data)?),
-            topics::OUTCOME => self.outcome = Some(Self::json(topic, data)?),
+            topics::FRAME => self.frame_stamp = Some((log_time, session_message(topic, encoding, data)?)),
+            topics::STEP => self.steps.push(session_message(topic, encoding, data)?),
+            topics::OUTCOME => self.outcome = Some(session_message(topic, encoding, data)?),
             topics::CAMERA_INFO => {
                 let info = CameraInfo::from_cdr(data)?;
                 let stamp = info.header.stamp.nanoseconds().ok_or("camera info has a malformed stamp")?;
@@ -271,7 +276,14 @@ impl Assembler {
     }
 
     fn finish(self, truncated: bool, warning: Option<String>) -> std::result::Result<Recording, String> {
-        let session = self.session.ok_or("the recording has no session metadata")?;
+        let session = self.session.ok_or(format!(
+            "not an inhand session: no `{SESSION_METADATA}` metadata record (replay needs it, with {}, {}, {}, {} and {})",
+            topics::DEPTH_IMAGE,
+            topics::CAMERA_INFO,
+            topics::TF,
+            topics::JOINT_STATES,
+            topics::STEP
+        ))?;
         let robot_states = self
             .robot_states
             .into_iter()
@@ -302,7 +314,7 @@ pub fn read_recording(path: impl AsRef<Path>) -> Result<Recording> {
     let outcome = scan(path, &mut |item| {
         let result = match item {
             ScanItem::Metadata(m) => assembler.metadata(&m.name, &m.metadata),
-            ScanItem::Message { channel, log_time, data } => assembler.message(&channel.topic, log_time, data),
+            ScanItem::Message { channel, log_time, data } => assembler.message(&channel.topic, &channel.message_encoding, log_time, data),
         };
         result.map_err(|e| Error::file(path, e))
     })?;

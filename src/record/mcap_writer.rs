@@ -10,12 +10,17 @@
 //! | `/tf` | `tf2_msgs/msg/TFMessage` | depth frame (camera), robot state (fingertip, pusher), object model (object estimate) |
 //! | `/tf_static` | `tf2_msgs/msg/TFMessage` | once: world → `yumi_base_link` (identity: world is the robot base) |
 //! | `/joint_states` | `sensor_msgs/msg/JointState` | robot state (14 joints + 2 finger joints) |
-//! | `/inhand/frame` | JSON `inhand/FrameStamp` | depth frame: its cycle and exact f64 timestamp |
-//! | `/inhand/step` | JSON `inhand/StepRecord` | cycle |
-//! | `/inhand/outcome` | JSON `inhand/SessionOutcome` | once, at finish |
+//! | `/inhand/frame` | `inhand_msgs/msg/FrameStamp` | depth frame: its cycle and exact f64 timestamp |
+//! | `/inhand/step` | `inhand_msgs/msg/Step` | cycle |
+//! | `/inhand/outcome` | `inhand_msgs/msg/SessionOutcome` | once, at finish |
 //!
-//! Metadata `"session"`: the [`SessionInfo`] fields as strings, and all of it as JSON under
-//! `session_info_json`.
+//! Every channel is CDR with a `ros2msg` schema, as the ROS 2 profile requires; the `inhand_msgs`
+//! definitions are `ros2/inhand_msgs/msg/*.msg` ([`super::inhand_msgs`]). Recordings of schema
+//! version 1 had JSON on the `/inhand/*` topics; [`super::read_recording`] reads both.
+//!
+//! Metadata `"session"`: `schema_version` ([`SCHEMA_VERSION`]), `clock` (what the log times
+//! count, [`SIMULATED_CLOCK`]), the [`SessionInfo`] fields as strings, and all of them as JSON
+//! under `session_info_json`.
 //!
 //! Chunking: an event's messages never straddle a chunk. The chunk is closed and the file flushed
 //! after every depth frame, every step and at finish, and after any event that brings the open
@@ -28,7 +33,6 @@ use crate::geometry::Pose;
 use crate::perception::DepthFrame;
 use crate::{Error, Result};
 use mcap::records::{MessageHeader, Metadata};
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
@@ -76,6 +80,14 @@ pub mod frames {
 /// Names of the finger joints appended to the arm joints on `/joint_states` (YuMi URDF).
 pub const FINGER_JOINT_NAMES: [&str; 2] = ["gripper_l_joint", "gripper_r_joint"];
 
+/// The layout of the archive this recorder writes: 2 = every channel CDR (1 = `/inhand/*` JSON).
+pub const SCHEMA_VERSION: u32 = 2;
+
+/// The `clock` metadata of a simulated session: log times and stamps are the session clock,
+/// nanoseconds since the session started (a real robot's would be the wall clock, nanoseconds
+/// since the Unix epoch, as ROS 2 stamps them).
+pub const SIMULATED_CLOCK: &str = "session: nanoseconds since the start of a simulated session";
+
 /// Name of the metadata record describing the session.
 pub const SESSION_METADATA: &str = "session";
 
@@ -83,7 +95,7 @@ pub const SESSION_METADATA: &str = "session";
 pub const RECORDED_DEPTH_SCALE: f64 = 0.001;
 
 /// The `/inhand/frame` message: which cycle a depth frame belongs to, and its exact timestamp.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
 pub(crate) struct FrameStamp {
     pub(crate) step: usize,
     pub(crate) timestamp: f64,
@@ -167,9 +179,8 @@ impl McapRecorder {
         Ok(())
     }
 
-    fn write_json(&mut self, channel_id: u16, log_time: u64, value: &impl Serialize) -> Result<()> {
-        let json = serde_json::to_vec(value).map_err(|e| Error::file(&self.path, format!("cannot encode JSON: {e}")))?;
-        self.write(channel_id, log_time, &json)
+    fn write_message(&mut self, channel_id: u16, log_time: u64, message: &impl Ros2Message) -> Result<()> {
+        self.write(channel_id, log_time, &message.to_cdr())
     }
 
     /// Closes the open chunk and flushes the file, so that everything so far survives a kill.
@@ -196,7 +207,7 @@ impl McapRecorder {
             })
             .collect();
         let tf = self.channels()?.tf;
-        self.write(tf, log_time, &TfMessage { transforms }.to_cdr())
+        self.write_message(tf, log_time, &TfMessage { transforms })
     }
 
     fn add_channel(&mut self, topic: &str, schema: (&str, &str, &[u8]), message_encoding: &str) -> Result<u16> {
@@ -212,14 +223,11 @@ impl McapRecorder {
         self.add_channel(topic, (M::SCHEMA_NAME, "ros2msg", M::schema_text().as_bytes()), "cdr")
     }
 
-    fn add_json_channel(&mut self, topic: &str, schema_name: &str) -> Result<u16> {
-        let schema = format!(r#"{{"title":"{schema_name}","type":"object"}}"#);
-        self.add_channel(topic, (schema_name, "jsonschema", schema.as_bytes()), "json")
-    }
-
     fn session_metadata(&self, info: &SessionInfo) -> Result<Metadata> {
         let json = serde_json::to_string(info).map_err(|e| Error::file(&self.path, format!("cannot encode session: {e}")))?;
         let entries = [
+            ("schema_version", SCHEMA_VERSION.to_string()),
+            ("clock", SIMULATED_CLOCK.to_string()),
             ("scenario_name", info.scenario_name.clone()),
             ("scenario_toml", info.scenario_toml.clone()),
             ("seed", info.seed.to_string()),
@@ -248,9 +256,9 @@ impl Recorder for McapRecorder {
             camera_info: self.add_cdr_channel::<CameraInfo>(topics::CAMERA_INFO)?,
             joint_states: self.add_cdr_channel::<JointState>(topics::JOINT_STATES)?,
             tf: self.add_cdr_channel::<TfMessage>(topics::TF)?,
-            frame: self.add_json_channel(topics::FRAME, "inhand/FrameStamp")?,
-            step: self.add_json_channel(topics::STEP, "inhand/StepRecord")?,
-            outcome: self.add_json_channel(topics::OUTCOME, "inhand/SessionOutcome")?,
+            frame: self.add_cdr_channel::<FrameStamp>(topics::FRAME)?,
+            step: self.add_cdr_channel::<StepRecord>(topics::STEP)?,
+            outcome: self.add_cdr_channel::<SessionOutcome>(topics::OUTCOME)?,
         };
         self.channels = Some(channels);
         self.joint_names = info.joint_names.clone();
@@ -261,7 +269,7 @@ impl Recorder for McapRecorder {
             translation: [0.0; 3],
             rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
         };
-        self.write(tf_static, 0, &TfMessage { transforms: vec![identity] }.to_cdr())?;
+        self.write_message(tf_static, 0, &TfMessage { transforms: vec![identity] })?;
         self.close_chunk()
     }
 
@@ -285,7 +293,7 @@ impl Recorder for McapRecorder {
             velocity: state.joint_velocities.iter().copied().chain([0.0, 0.0]).collect(),
             effort: Vec::new(),
         };
-        self.write(channels.joint_states, log_time, &joints.to_cdr())?;
+        self.write_message(channels.joint_states, log_time, &joints)?;
         self.tf(log_time, &[(frames::FINGERTIP, state.fingertip_in_world), (frames::PUSHER, state.pusher_in_world)])?;
         self.close_chunk_if_large()
     }
@@ -326,10 +334,10 @@ impl Recorder for McapRecorder {
             step: 2 * intrinsics.width,
             depth: frame.depth.clone(),
         };
-        self.write_json(channels.frame, log_time, &FrameStamp { step, timestamp: frame.timestamp })?;
+        self.write_message(channels.frame, log_time, &FrameStamp { step, timestamp: frame.timestamp })?;
         self.tf(log_time, &[(frames::CAMERA, PoseRecord::from(&frame.camera_in_world))])?;
-        self.write(channels.camera_info, log_time, &info.to_cdr())?;
-        self.write(channels.depth_image, log_time, &image.to_cdr())?;
+        self.write_message(channels.camera_info, log_time, &info)?;
+        self.write_message(channels.depth_image, log_time, &image)?;
         self.close_chunk()
     }
 
@@ -341,7 +349,7 @@ impl Recorder for McapRecorder {
 
     fn step(&mut self, record: &StepRecord) -> Result<()> {
         let channels = self.channels()?;
-        self.write_json(channels.step, nanoseconds(record.time)?, record)?;
+        self.write_message(channels.step, nanoseconds(record.time)?, record)?;
         self.close_chunk()
     }
 
@@ -352,7 +360,7 @@ impl Recorder for McapRecorder {
         }
         let outcome_written = match self.channels {
             // Stamped with the last message's time: the outcome does not hold the session clock.
-            Some(channels) => self.write_json(channels.outcome, self.last_log_time, outcome),
+            Some(channels) => self.write_message(channels.outcome, self.last_log_time, outcome),
             None => Ok(()),
         };
         let finished = self.writer.as_mut().map(|w| w.finish());

@@ -16,6 +16,7 @@
 
 mod cdr;
 mod events;
+mod inhand_msgs;
 mod mcap_reader;
 mod mcap_scan;
 mod mcap_writer;
@@ -38,7 +39,8 @@ pub use rerun_recorder::{RerunRecorder, RerunSink, RERUN_APPLICATION_ID};
 pub use rrd_info::{rrd_info, RrdEntity, RrdInfo};
 pub use rrd_reader::read_rrd_recording;
 pub use mcap_writer::{
-    frames, topics, McapRecorder, CHUNK_TARGET_BYTES, FINGER_JOINT_NAMES, RECORDED_DEPTH_SCALE, SESSION_METADATA,
+    frames, topics, McapRecorder, CHUNK_TARGET_BYTES, FINGER_JOINT_NAMES, RECORDED_DEPTH_SCALE, SCHEMA_VERSION, SESSION_METADATA,
+    SIMULATED_CLOCK,
 };
 pub use plan_rrd::write_plan_rrd;
 

@@ -15,12 +15,14 @@ const TIME_MSG: &str = "int32 sec\nuint32 nanosec\n";
 const HEADER_MSG: &str = "builtin_interfaces/Time stamp\nstring frame_id\n";
 const ROI_MSG: &str = "uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify\n";
 const VECTOR3_MSG: &str = "float64 x\nfloat64 y\nfloat64 z\n";
-const QUATERNION_MSG: &str = "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n";
+pub(super) const POINT_MSG: &str = "float64 x\nfloat64 y\nfloat64 z\n";
+pub(super) const POSE_MSG: &str = "Point position\nQuaternion orientation\n";
+pub(super) const QUATERNION_MSG: &str = "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n";
 const TRANSFORM_MSG: &str = "Vector3 translation\nQuaternion rotation\n";
 const TRANSFORM_STAMPED_MSG: &str = "std_msgs/Header header\nstring child_frame_id\nTransform transform\n";
 
 /// A `ros2msg` schema: the main definition, then each dependency as `MSG: name` after a separator.
-fn schema(main: &str, dependencies: &[(&str, &str)]) -> String {
+pub(super) fn schema(main: &str, dependencies: &[(&str, &str)]) -> String {
     let mut text = main.to_string();
     for (name, definition) in dependencies {
         text.push_str(SEPARATOR);

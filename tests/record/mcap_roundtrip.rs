@@ -69,11 +69,11 @@ fn recording_info_lists_topics_schemas_and_message_counts() {
         ("/tf_static", "tf2_msgs/msg/TFMessage", "ros2msg", "cdr", 1),
         ("/joint_states", "sensor_msgs/msg/JointState", "ros2msg", "cdr", states),
         ("/tf", "tf2_msgs/msg/TFMessage", "ros2msg", "cdr", states + 2 * cycles),
-        ("/inhand/frame", "inhand/FrameStamp", "jsonschema", "json", cycles),
+        ("/inhand/frame", "inhand_msgs/msg/FrameStamp", "ros2msg", "cdr", cycles),
         ("/camera/depth/camera_info", "sensor_msgs/msg/CameraInfo", "ros2msg", "cdr", cycles),
         ("/camera/depth/image_raw", "sensor_msgs/msg/Image", "ros2msg", "cdr", cycles),
-        ("/inhand/step", "inhand/StepRecord", "jsonschema", "json", cycles),
-        ("/inhand/outcome", "inhand/SessionOutcome", "jsonschema", "json", 1),
+        ("/inhand/step", "inhand_msgs/msg/Step", "ros2msg", "cdr", cycles),
+        ("/inhand/outcome", "inhand_msgs/msg/SessionOutcome", "ros2msg", "cdr", 1),
     ];
     let listed: Vec<_> = info
         .topics
@@ -86,7 +86,7 @@ fn recording_info_lists_topics_schemas_and_message_counts() {
     let last_step_time = events.steps.last().expect("steps").time;
     assert!((info.end_time_s.expect("end") - last_step_time).abs() < 1e-9);
     let keys = &info.metadata["session"];
-    for key in ["scenario_name", "scenario_toml", "seed", "version", "open_loop", "max_pushes", "grasping_arm", "session_info_json"] {
+    for key in ["schema_version", "clock", "scenario_name", "scenario_toml", "seed", "version", "open_loop", "max_pushes", "grasping_arm", "session_info_json"] {
         assert!(keys.iter().any(|k| k == key), "metadata key {key} missing from {keys:?}");
     }
     let json = serde_json::to_value(&info).expect("serializable");

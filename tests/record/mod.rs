@@ -3,4 +3,6 @@
 
 mod mcap_roundtrip;
 mod mcap_truncated;
+mod ros2_bag;
+mod schema_v1;
 mod session_events;

@@ -5,4 +5,5 @@ mod faults;
 mod open_loop;
 mod perceived;
 mod recording;
+mod ros2_readers;
 mod support;

@@ -1,0 +1,16 @@
+# /inhand/outcome, once at the end: how the session ended (the fields of `inhand run --json`).
+# Reached by the true grasp (the reached test).
+bool success
+uint64 seed
+uint64 pushes_executed
+# Plans made after the first.
+uint64 replans
+# In-plane distance of the true contact to p_d, metres.
+float64 position_error_m
+# |wrap(alpha - alpha_d)| of the true grasp, radians.
+float64 angle_error_rad
+# The final estimate against the true contact, metres, and angle, radians.
+float64 estimate_error_m
+float64 estimate_error_rad
+# reached, regrasp_needed, no_plan, max_pushes, perception_failed or object_lost.
+string verdict
