@@ -1,13 +1,15 @@
 //! The Rerun recording of a session (`--rrd`, `--spawn`, `--connect`): one entity tree under
-//! `world/` (right-handed, z up) with the robot, the camera and its depth image, the object
+//! `world/` (right-handed, z up) with the robot (its URDF meshes posed at every recorded joint
+//! state, and its kinematic chain), the camera and its depth image, the object
 //! model, each frame's cloud, the plan as the paper draws it, the estimated and true grasps;
 //! per-step scalars under `metrics/` and the loop's decisions under `log/`. Timelines: `step`
 //! (the cycle) and `time` (the session clock).
 
 use super::events::{GraspRecord, RobotState, SessionInfo, SessionOutcome, StepRecord};
+use super::rerun_robot::{robot_drawing, MeshPart, BODY_PART, CHAIN_ENTITY, MOVING_PARTS};
 use super::rerun_scene::{
-    f32_pose, f32x3, goal_marker, grasp_marker, object_in_world, plan_drawing, robot_drawing, GraspMarker,
-    ESTIMATE_CYAN, FINGER_BLUE, GOAL_GREEN, PATH_RED, PUSH_ORANGE, TRUTH_MAGENTA,
+    f32_pose, f32x3, goal_marker, grasp_marker, object_in_world, plan_drawing, GraspMarker, ESTIMATE_CYAN, FINGER_BLUE,
+    GOAL_GREEN, PATH_RED, PUSH_ORANGE, TRUTH_MAGENTA,
 };
 use super::{rrd_replay_fields, Recorder};
 use crate::cloud::PointCloud;
@@ -18,15 +20,17 @@ use crate::scenario::Scenario;
 use crate::session::Task;
 use crate::{Error, Result};
 use rerun::{
-    Arrows3D, AsComponents, Boxes3D, Clear, DepthImage, LineStrips3D, Pinhole, Points3D, RecordingStream,
+    Arrows3D, AsComponents, Clear, DepthImage, InstancePoses3D, LineStrips3D, Mesh3D, Pinhole, Points3D, RecordingStream,
     RecordingStreamBuilder, Scalars, TextDocument, TextLog, Transform3D, ViewCoordinates,
 };
 use std::path::PathBuf;
 
 /// The application id every inhand recording carries.
 pub const RERUN_APPLICATION_ID: &str = "inhand";
-/// Robot states closer together than this (session seconds) are not all drawn.
-const ROBOT_DRAW_PERIOD_S: f64 = 0.05;
+/// Radius of the drawn kinematic chain, metres (thin: the meshes are the robot).
+const CHAIN_RADIUS: f32 = 0.004;
+/// Colour of the kinematic chain.
+const CHAIN_COLOR: [u8; 4] = [70, 70, 80, 255];
 /// Every how many pixels (each way) a frame's cloud keeps a point.
 const FRAME_CLOUD_STRIDE: usize = 3;
 /// Points of the object model drawn at most.
@@ -67,7 +71,6 @@ pub struct RerunRecorder {
     scene: Option<Scene>,
     /// The latest fingertip frame F in the world, to place the object of a step's grasps.
     fingertip_in_world: Option<Pose>,
-    last_robot_drawn: Option<f64>,
     step: usize,
     pushes_executed: usize,
 }
@@ -94,7 +97,6 @@ impl RerunRecorder {
             model: DualArmModel::yumi(),
             scene: None,
             fingertip_in_world: None,
-            last_robot_drawn: None,
             step: 0,
             pushes_executed: 0,
         })
@@ -168,6 +170,21 @@ impl RerunRecorder {
         Ok(())
     }
 
+    /// Each robot mesh once, static at its entity (a moving part's instances are posed by every
+    /// robot state).
+    fn log_robot_meshes(&self) -> Result<()> {
+        for part in std::iter::once(&BODY_PART).chain(&MOVING_PARTS) {
+            let MeshPart { entity, mesh, color } = part;
+            let mesh = mesh.read()?;
+            let drawn = Mesh3D::new(mesh.positions)
+                .with_triangle_indices(mesh.triangles)
+                .with_vertex_normals(mesh.normals)
+                .with_albedo_factor(*color);
+            self.log_static(entity, &drawn)?;
+        }
+        Ok(())
+    }
+
     fn log_metrics(&self, record: &StepRecord, scene: Option<&Scene>) -> Result<()> {
         let plane_grasp = |g: &GraspRecord| crate::geometry::PlanarGrasp::new(g.contact.into(), g.angle);
         if let (Some(truth), Some(scene)) = (&record.truth, scene) {
@@ -200,6 +217,7 @@ impl Recorder for RerunRecorder {
         stream.set_time_sequence("step", 0);
         stream.set_duration_secs("time", 0.0);
         self.log_static("world", &ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        self.log_robot_meshes()?;
         let summary = format!(
             "# {}\n\nseed {}, {} loop, at most {} pushes, inhand {}\n\n```toml\n{}\n```\n",
             info.scenario_name,
@@ -224,16 +242,14 @@ impl Recorder for RerunRecorder {
         self.fingertip_in_world = Some(Pose::from(&state.fingertip_in_world));
         self.set_time(self.step, state.time)?;
         self.log(rrd_replay_fields::ROBOT_ENTITY, &rrd_replay_fields::robot_fields(state)?)?;
-        if self.last_robot_drawn.is_some_and(|t| (state.time - t).abs() < ROBOT_DRAW_PERIOD_S) {
-            return Ok(());
-        }
-        self.last_robot_drawn = Some(state.time);
         let Some(drawing) = robot_drawing(&self.model, state) else { return Ok(()) };
-        self.log("world/robot/arms", &LineStrips3D::new(drawing.arms).with_radii([0.025]).with_colors([[170, 170, 175, 255]]))?;
-        let boxes = Boxes3D::from_centers_and_half_sizes(drawing.boxes.iter().map(|b| b.0), drawing.boxes.iter().map(|b| b.1))
-            .with_quaternions(drawing.boxes.iter().map(|b| rerun::Quaternion::from_xyzw(b.2)))
-            .with_colors([[120, 120, 130, 255]]);
-        self.log("world/robot/grippers", &boxes)?;
+        self.log(CHAIN_ENTITY, &LineStrips3D::new(drawing.chain).with_radii([CHAIN_RADIUS]).with_colors([CHAIN_COLOR]))?;
+        for (part, poses) in MOVING_PARTS.iter().zip(&drawing.instances) {
+            let instances = InstancePoses3D::new()
+                .with_translations(poses.iter().map(|p| p.0))
+                .with_quaternions(poses.iter().map(|p| rerun::Quaternion::from_xyzw(p.1)));
+            self.log(part.entity, &instances)?;
+        }
         let (pusher, _) = f32_pose(&Pose::from(&state.pusher_in_world));
         self.log("world/robot/pusher_tip", &Points3D::new([pusher]).with_radii([0.003]).with_colors([PUSH_ORANGE]))?;
         let (f, _) = f32_pose(&Pose::from(&state.fingertip_in_world));

@@ -1,12 +1,11 @@
-//! What the Rerun recording draws, as plain geometry in the world frame (f32, Rerun's precision):
-//! the robot's own geometry at a joint state, a plan as the paper's figures draw it (path red,
-//! finger directions blue, goal green), push arrows, and grasp markers. Pure functions, so the
-//! recorder only decides when and where to log them.
+//! What the Rerun recording draws of the task, as plain geometry in the world frame (f32, Rerun's
+//! precision): a plan as the paper's figures draw it (path red, finger directions blue, goal
+//! green), push arrows, and grasp markers; and the conversions every drawing uses (the robot's
+//! own drawing is [`super::rerun_robot`]). Pure functions, so the recorder only decides when and
+//! where to log them.
 
-use super::events::{GraspRecord, PlanRecord, RobotState};
-use crate::control::{Arm, DualArmModel, JointVector};
+use super::events::{GraspRecord, PlanRecord};
 use crate::geometry::{unit_at, Pose, SlidingPlane};
-use crate::session::gripper_bodies;
 use nalgebra::{Point3, Vector2, Vector3};
 
 /// Length of the drawn finger directions and push arrows, metres.
@@ -35,42 +34,6 @@ pub(super) fn f32_pose(pose: &Pose) -> ([f32; 3], [f32; 4]) {
     let t = pose.translation.vector;
     let q = pose.rotation.quaternion();
     ([t.x as f32, t.y as f32, t.z as f32], [q.i as f32, q.j as f32, q.k as f32, q.w as f32])
-}
-
-/// The arms drawn as their kinematic skeletons (one strip of link origins per arm, from the
-/// robot base) and the grippers as the boxes that bound their URDF meshes.
-#[derive(Debug, Clone, PartialEq)]
-pub(super) struct RobotDrawing {
-    /// Two strips (left, right): base, joint frames 1..7, flange.
-    pub arms: Vec<Vec<[f32; 3]>>,
-    /// Gripper base and finger boxes: centre, half size, quaternion (x, y, z, w).
-    pub boxes: Vec<([f32; 3], [f32; 3], [f32; 4])>,
-}
-
-/// The robot at a recorded state; `None` when the state does not have 14 joints.
-pub(super) fn robot_drawing(model: &DualArmModel, state: &RobotState) -> Option<RobotDrawing> {
-    if state.joint_positions.len() != 14 {
-        return None;
-    }
-    let joints = JointVector::from_column_slice(&state.joint_positions);
-    let arms = [Arm::Left, Arm::Right]
-        .iter()
-        .map(|&arm| {
-            let links = model.arm(arm).link_poses(&arm.joints(&joints)).links;
-            std::iter::once([0.0; 3])
-                .chain(links.iter().map(|pose| f32v3(&pose.translation.vector)))
-                .collect()
-        })
-        .collect();
-    let boxes = gripper_bodies(model, &joints, state.finger_positions)
-        .iter()
-        .filter_map(|body| {
-            let cuboid = body.shape.as_cuboid()?;
-            let (centre, rotation) = f32_pose(&body.pose);
-            Some((centre, f32v3(&cuboid.half_extents), rotation))
-        })
-        .collect();
-    Some(RobotDrawing { arms, boxes })
 }
 
 /// A grasp <p, α> in the world: its contact point and finger direction.
@@ -136,7 +99,7 @@ pub(super) fn goal_marker(plane: &SlidingPlane, object_in_world: &Pose, goal_con
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::{PlannedPush, PoseRecord};
+    use crate::record::PlannedPush;
 
     fn plane() -> SlidingPlane {
         SlidingPlane::new(Point3::origin(), &Vector3::z()).expect("plane")
@@ -165,27 +128,5 @@ mod tests {
         let tip = [origin[0] + motion[0], origin[1] + motion[1], origin[2] + motion[2]];
         assert!((tip[0] - 0.15).abs() < 1e-6 && (tip[1] - 0.2).abs() < 1e-6, "{tip:?}");
         assert!(motion[0] < 0.0);
-    }
-
-    #[test]
-    fn the_robot_has_two_eight_segment_arms_and_six_gripper_boxes() {
-        let model = DualArmModel::yumi();
-        let q = crate::control::yumi::default_grasp_configuration();
-        let identity = PoseRecord::from(&Pose::identity());
-        let state = RobotState {
-            time: 0.0,
-            joint_positions: q.iter().copied().collect(),
-            joint_velocities: vec![0.0; 14],
-            finger_positions: [0.01, 0.01],
-            fingertip_in_world: identity,
-            pusher_in_world: identity,
-        };
-        let drawing = robot_drawing(&model, &state).expect("14 joints");
-        assert_eq!(drawing.arms.iter().map(Vec::len).collect::<Vec<_>>(), vec![8, 8]);
-        assert_eq!(drawing.boxes.len(), 6);
-        let flange = model.arm(Arm::Left).flange_pose(&Arm::Left.joints(&q)).translation.vector;
-        assert_eq!(drawing.arms[0][7], f32v3(&flange));
-        let short = RobotState { joint_positions: vec![0.0; 7], ..state };
-        assert!(robot_drawing(&model, &short).is_none());
     }
 }

@@ -27,7 +27,7 @@ mod planning;
 mod reach;
 mod recorded_arms;
 mod replay;
-mod robot_bodies;
+pub(crate) mod robot_bodies;
 mod run;
 mod simulated;
 mod source;

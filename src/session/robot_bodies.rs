@@ -9,9 +9,9 @@ use nalgebra::Vector3;
 use parry3d_f64::shape::{Cuboid, SharedShape};
 
 /// Bounds of `meshes/gripper/coarse/base.stl` in the `gripper_*_base` frame: (centre, half extents).
-const BASE_BOX: ([f64; 3], [f64; 3]) = ([0.0, 0.0, 0.04655], [0.04156, 0.03451, 0.04655]);
+pub(crate) const BASE_BOX: ([f64; 3], [f64; 3]) = ([0.0, 0.0, 0.04655], [0.04156, 0.03451, 0.04655]);
 /// Bounds of `meshes/gripper/coarse/finger.stl` in each `gripper_*_finger_*` frame.
-const FINGER_BOX: ([f64; 3], [f64; 3]) = ([-0.005445, 0.006083, 0.026092], [0.005445, 0.010595, 0.026092]);
+pub(crate) const FINGER_BOX: ([f64; 3], [f64; 3]) = ([-0.005445, 0.006083, 0.026092], [0.005445, 0.010595, 0.026092]);
 /// Offset of `gripper_*_base` from the flange (URDF: z = 0.007, rotated by π about z).
 const BASE_IN_FLANGE_Z: f64 = 0.007;
 

@@ -146,7 +146,8 @@ fn a_session_streamed_to_rerun_decodes_with_the_expected_entities_and_steps() {
     assert!(!info.truncated, "{:?}", info.warning);
     assert_eq!(info.application_ids.iter().collect::<Vec<_>>(), vec![inhand::record::RERUN_APPLICATION_ID]);
     for entity in [
-        "/world", "/world/robot/arms", "/world/robot/grippers", "/world/camera", "/world/camera/depth", "/world/camera/cloud",
+        "/world", "/world/robot/chain", "/world/robot/mesh/body", "/world/robot/mesh/link_1", "/world/robot/mesh/link_7",
+        "/world/robot/mesh/gripper_base", "/world/robot/mesh/finger", "/world/camera", "/world/camera/depth", "/world/camera/cloud",
         "/world/object", "/world/object/model", "/world/plan/path", "/world/plan/fingers", "/world/plan/pushes", "/world/goal",
         "/world/grasp/estimate", "/world/grasp/truth", "/metrics/position_error_mm", "/metrics/angle_error_rad",
         "/metrics/icp_rmse_mm", "/metrics/pushes_executed", "/log/decisions",
@@ -155,7 +156,11 @@ fn a_session_streamed_to_rerun_decodes_with_the_expected_entities_and_steps() {
     }
     // The arms move during the pushes, not only where the loop looks.
     let observations = info.entities["/world/camera/depth"].rows / 2;
-    assert!(info.entities["/world/robot/arms"].rows > 3 * observations, "{:?}", info.entities["/world/robot/arms"]);
+    assert!(info.entities["/world/robot/chain"].rows > 3 * observations, "{:?}", info.entities["/world/robot/chain"]);
+    // Every recorded joint state poses the links (the mesh itself is static).
+    let link = &info.entities["/world/robot/mesh/link_4"];
+    assert!(link.has_static && link.archetypes.contains("Mesh3D") && link.archetypes.contains("InstancePoses3D"), "{link:?}");
+    assert_eq!(link.rows, info.entities["/world/robot"].rows + 1, "{link:?}");
     let depth = &info.entities["/world/camera/depth"];
     assert!(depth.archetypes.contains("DepthImage") && depth.archetypes.contains("Pinhole"), "{depth:?}");
     assert!(info.entities["/world/plan/path"].archetypes.contains("LineStrips3D"));
