@@ -23,12 +23,16 @@ fn held_from_above(object: ObjectModel, along_x: f64) -> World {
     World::new(object, grasp, fingertip_in_world, pusher_in_world, SimConfig::default()).expect("valid world")
 }
 
+/// The YCB hammer shipped under `data/ycb`.
+fn ycb_hammer() -> inhand::parry3d::shape::TriMesh {
+    load_mesh(&Path::new(env!("CARGO_MANIFEST_DIR")).join("data/ycb/048_hammer.stl"), 1.0).expect("data/ycb ships the hammer")
+}
+
 fn render_frame(c: &mut Criterion) {
-    let ycb_path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/ycb/048_hammer.stl"));
-    let mut worlds = vec![("procedural_hammer", held_from_above(ObjectModel::procedural(ProceduralShape::Hammer), -0.08))];
-    if let Ok(mesh) = load_mesh(ycb_path, 1.0) {
-        worlds.push(("ycb_hammer", held_from_above(ObjectModel::from_mesh(mesh), 0.0)));
-    }
+    let worlds = [
+        ("procedural_hammer", held_from_above(ObjectModel::procedural(ProceduralShape::Hammer), -0.08)),
+        ("ycb_hammer", held_from_above(ObjectModel::from_mesh(ycb_hammer()), 0.0)),
+    ];
     for (name, world) in &worlds {
         let camera = DepthCamera::new(&CameraConfig::default(), world).expect("valid camera");
         let mut frame_index = 0;
@@ -43,9 +47,7 @@ fn render_frame(c: &mut Criterion) {
 
 /// One 1 mm pusher step pressing on the YCB hammer (contact query, push model, surface rays).
 fn push_step(c: &mut Criterion) {
-    let ycb_path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/ycb/048_hammer.stl"));
-    let Ok(mesh) = load_mesh(ycb_path, 1.0) else { return };
-    let mut world = held_from_above(ObjectModel::from_mesh(mesh), 0.0);
+    let mut world = held_from_above(ObjectModel::from_mesh(ycb_hammer()), 0.0);
     // Bring the pusher's tip towards the object's −y side, 1 cm under the grasp, in 0.5 mm
     // steps until the next step would press.
     let below_grasp = world.fingertip_in_world() * Point3::origin() - Vector3::z() * 0.01;

@@ -7,6 +7,7 @@ mod fuzz;
 mod perception;
 mod planner;
 mod record;
+mod repository;
 mod session;
 mod sim;
 mod support;

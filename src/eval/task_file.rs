@@ -84,16 +84,16 @@ mod tests {
             goal_offset: Vector2::new(0.05, -0.01),
             goal_angle: -0.3,
         };
-        let text = task_scenario_toml(original, Path::new("/data/objects/m.toml"), "m_task2", &task, 0.3, PlanOn::Model).unwrap();
-        let scenario = Scenario::parse(&text, Path::new("/elsewhere/tasks/m_task2.toml")).unwrap();
+        let text = task_scenario_toml(original, Path::new("/tmp/objects/m.toml"), "m_task2", &task, 0.3, PlanOn::Model).unwrap();
+        let scenario = Scenario::parse(&text, Path::new("/tmp/elsewhere/tasks/m_task2.toml")).unwrap();
         assert_eq!(scenario.name, "m_task2");
         assert_eq!(scenario.grasp, task.grasp);
         assert_eq!(scenario.goal.contact, GoalContact::Offset(task.goal_offset));
         assert_eq!(scenario.goal.angle, -0.3);
         assert_eq!((scenario.sim.slip, scenario.sim.rotation_slip), (0.3, 0.3));
-        assert_eq!(scenario.object.source, crate::scenario::ObjectSource::Mesh("/data/objects/meshes/m.stl".into()));
+        assert_eq!(scenario.object.source, crate::scenario::ObjectSource::Mesh("/tmp/objects/meshes/m.stl".into()));
         assert_eq!(scenario.perception.plan_on, PlanOn::Model, "the baseline's choice is written, not the default");
-        let perceived = task_scenario_toml(original, Path::new("/data/objects/m.toml"), "m_task2", &task, 0.3, PlanOn::Perceived).unwrap();
+        let perceived = task_scenario_toml(original, Path::new("/tmp/objects/m.toml"), "m_task2", &task, 0.3, PlanOn::Perceived).unwrap();
         assert_eq!(Scenario::parse(&perceived, Path::new("/t.toml")).unwrap().perception.plan_on, PlanOn::Perceived);
     }
 }

@@ -4,7 +4,7 @@
 //! insertions, duplicated runs), never a panic. The planner gets
 //! arbitrary clouds and grasps. The suite runs a short smoke pass of each (64 cases, fixed seed);
 //! a long run is `FUZZ_CASES=20000 FUZZ_SEED=7 cargo test --test main fuzz:: -- --test-threads 1`
-//! (see README, "Fuzzing"). The seeds ("corpus") are the shipped scenarios and fixtures, the real
+//! (see docs/fuzzing.md). The seeds ("corpus") are the shipped scenarios and fixtures, the real
 //! OpenNI2 depth frame, and a small session recorded to MCAP and to Rerun by the recorders.
 
 mod mutate;
