@@ -1,7 +1,11 @@
 //! `inhand eval [--scenarios DIR] [--tasks N] [--seeds N] [--slips LIST] [--out DIR] [--jobs N]
-//! [--json]`: random reachable tasks on every object, closed loop against open loop.
+//! [--shard I/N] [--json]`: random reachable tasks on every object, closed loop against open loop;
+//! `inhand eval merge DIR... [--out DIR]`: the parts of a sharded evaluation combined.
 
-use crate::eval::{prepare, run_all, write_reports, EvalConfig, EvalHeader, Mode, RunRecord, Summary, TaskRanges};
+use crate::eval::{
+    merge, prepare, run_all, write_reports, EvalConfig, EvalHeader, Mode, Prepared, RunRecord, Shard, ShardManifest, Summary,
+    TaskRanges,
+};
 use crate::{Error, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -10,7 +14,10 @@ use std::sync::Arc;
 
 /// Arguments of `inhand eval`.
 #[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub(super) struct EvalArgs {
+    #[command(subcommand)]
+    command: Option<EvalCommand>,
     /// The folder of scenarios: each `*.toml` with a mesh or shape object is one object.
     #[arg(long, default_value = "scenarios")]
     scenarios: PathBuf,
@@ -42,6 +49,10 @@ pub(super) struct EvalArgs {
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
+    /// Run only the I-th of N disjoint parts of the run list (every part draws the same tasks);
+    /// `inhand eval merge` combines the parts' folders into the reports of the whole.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<Shard>,
     /// Only plan: draw the tasks without the "the planner solves it" filter, plan each on the
     /// object's full model, and report per object what the greedy search, the lattice search and
     /// the infeasibility proofs made of them (`OUT/planning.md`, `OUT/planning.json`).
@@ -49,15 +60,47 @@ pub(super) struct EvalArgs {
     planning_only: bool,
 }
 
+/// `inhand eval`'s subcommands.
+#[derive(Debug, clap::Subcommand)]
+enum EvalCommand {
+    /// Combine the output folders of every part of a sharded evaluation (`--shard I/N`) into the
+    /// `summary.md`, `runs.json`, plot and JSON that the unsharded evaluation writes.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `inhand eval merge`.
+#[derive(Debug, clap::Args)]
+struct MergeArgs {
+    /// The parts' output folders (each with `shard.json` and `runs.json`).
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// Where the merged reports (and the task scenarios, drawn again) go.
+    #[arg(long, default_value = "out/eval")]
+    out: PathBuf,
+    /// Threads for drawing the tasks again (default: one per core).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool> {
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)).max(1);
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| Error::InvalidConfig(format!("cannot start {jobs} worker threads: {e}")))
+}
+
 pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> {
+    if let Some(EvalCommand::Merge(merge_args)) = &args.command {
+        return run_merge(merge_args);
+    }
     if args.tasks == 0 || args.seeds == 0 || args.slips.is_empty() {
         return Err(Error::InvalidConfig("--tasks, --seeds and --slips must not be zero or empty".into()));
     }
-    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)).max(1);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| Error::InvalidConfig(format!("cannot start {jobs} worker threads: {e}")))?;
+    let pool = thread_pool(args.jobs)?;
     let mut slips = args.slips.clone();
     slips.sort_by(f64::total_cmp);
     slips.dedup();
@@ -87,7 +130,11 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
             object.drawn.candidates
         );
     }
-    let bar = progress_bar(prepared.specs.len());
+    let specs = match args.shard {
+        Some(shard) => shard.select(&prepared.specs),
+        None => prepared.specs.clone(),
+    };
+    let bar = progress_bar(specs.len());
     let successes = [AtomicUsize::new(0), AtomicUsize::new(0)];
     let on_done = |record: &RunRecord| {
         let mode = Mode::BOTH.iter().position(|&m| m == record.spec.mode).unwrap_or(0);
@@ -104,9 +151,9 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         ));
         bar.inc(1);
     };
-    let runs = run_all(&prepared.specs, args.max_pushes, &pool, &interrupted, &on_done);
+    let runs = run_all(&specs, args.max_pushes, &pool, &interrupted, &on_done);
     bar.finish_and_clear();
-    let was_interrupted = runs.len() < prepared.specs.len();
+    let was_interrupted = runs.len() < specs.len();
     let names: Vec<String> = prepared.objects.iter().map(|o| o.name.clone()).collect();
     let summary = Summary::of(&runs, &names, &slips);
     let header = EvalHeader {
@@ -117,16 +164,35 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         max_pushes: args.max_pushes,
         plan_on: args.plan_on,
         interrupted: was_interrupted,
+        shard: args.shard,
     };
-    if let Some(warning) = write_reports(&args.out, &header, &prepared, &runs, &summary)? {
+    if let Some(shard) = args.shard {
+        ShardManifest::new(shard, &args.scenarios, &header, prepared.specs.len()).write(&args.out)?;
+    }
+    report(&args.out, &header, &prepared, &runs, &summary, args.json)
+}
+
+fn run_merge(args: &MergeArgs) -> Result<i32> {
+    let spinner = ProgressBar::new_spinner().with_message("drawing the evaluation's tasks again");
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let merged = merge(&args.parts, &args.out, &thread_pool(args.jobs)?);
+    spinner.finish_and_clear();
+    let merged = merged?;
+    report(&args.out, &merged.header, &merged.prepared, &merged.runs, &merged.summary, args.json)
+}
+
+/// Writes the reports into `out` and prints the summary; an interrupted evaluation is an error
+/// after its reports are written.
+fn report(out: &std::path::Path, header: &EvalHeader, prepared: &Prepared, runs: &[RunRecord], summary: &Summary, json: bool) -> Result<i32> {
+    if let Some(warning) = write_reports(out, header, prepared, runs, summary)? {
         eprintln!("inhand: warning: {warning}");
     }
-    if args.json {
-        super::print_json(&crate::eval::summary_json(&summary, &header));
+    if json {
+        super::print_json(&crate::eval::summary_json(summary, header));
     } else {
-        super::write_stdout(&text_report(&summary, &args.out));
+        super::write_stdout(&text_report(summary, out));
     }
-    if was_interrupted {
+    if header.interrupted {
         return Err(Error::Interrupted);
     }
     Ok(0)

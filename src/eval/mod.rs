@@ -9,14 +9,19 @@
 //! 2. [`run_all`]: the sessions, in parallel;
 //! 3. [`Summary`], [`write_reports`]: `summary.md`, `runs.json`, `success_vs_slip.png`.
 //!
+//! A large evaluation runs as disjoint parts on several machines ([`Shard`]) and is merged
+//! back into the same reports ([`merge`]).
+//!
 //! [`planning_census`] plans tasks drawn the same way, without the planner filter, and counts
 //! what the planner makes of them (`--planning-only`).
 
 mod causes;
 mod census;
+mod merge;
 mod plot;
 mod report;
 mod runs;
+mod shard;
 mod summary;
 mod task_file;
 mod tasks;
@@ -24,7 +29,9 @@ mod tasks;
 pub use causes::FailureCause;
 pub use census::{census, census_json, census_markdown, CensusRow};
 pub use report::{runs_json, summary_json, summary_markdown, EvalHeader};
+pub use merge::{merge, Merged};
 pub use runs::{run_all, Mode, RunRecord, RunSpec};
+pub use shard::{Shard, ShardManifest, SHARD_FILE};
 pub use summary::{percentile, ModeStats, ObjectSummary, SlipSummary, Summary};
 pub use task_file::task_scenario_toml;
 pub use tasks::{draw_candidates, draw_tasks, task_planner, DrawnTasks, EvalTask, TaskKind, TaskRanges};

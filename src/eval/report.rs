@@ -24,6 +24,8 @@ pub struct EvalHeader {
     pub plan_on: crate::session::PlanOn,
     /// Whether the evaluation was stopped before every run was made.
     pub interrupted: bool,
+    /// The part of the run list made, when sharded (`None`: all of it, or a merge of the parts).
+    pub shard: Option<super::Shard>,
 }
 
 /// `summary.md`.
@@ -43,6 +45,9 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
         env!("CARGO_PKG_VERSION"),
         if header.interrupted { " **Interrupted: the runs not made are missing.**" } else { "" }
     );
+    if let Some(shard) = header.shard {
+        let _ = writeln!(md, "**Part {shard} of the run list** (`inhand eval merge` combines the parts into the whole).\n");
+    }
     let _ = writeln!(md, "Success is the reached test on the simulator's true grasp. Errors are the true grasp's final distance to cd; angles in degrees.\n");
     let _ = writeln!(md, "## Per object, every slip level\n");
     let _ = writeln!(md, "| object | mode | success | median position error (mm) | p95 position error (mm) | median angle error (°) | p95 angle error (°) | mean pushes | mean re-plans |");

@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::Command;
 
 /// A folder with the paper's plug box and the YCB gelatin box (by an absolute mesh path).
-fn two_objects(dir: &Path) -> std::path::PathBuf {
+pub(super) fn two_objects(dir: &Path) -> std::path::PathBuf {
     let scenarios = dir.join("scenarios");
     std::fs::create_dir_all(&scenarios).unwrap();
     std::fs::copy(repo_path("scenarios/paper_plug_box.toml"), scenarios.join("paper_plug_box.toml")).unwrap();
