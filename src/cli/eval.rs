@@ -40,15 +40,8 @@ pub(super) struct EvalArgs {
     /// The bound on pushes of every run.
     #[arg(long, default_value_t = 10)]
     max_pushes: usize,
-    /// Where `summary.md`, `runs.json`, `success_vs_slip.png` and the task scenarios go.
-    #[arg(long, default_value = "out/eval")]
-    out: PathBuf,
-    /// Runs at a time (default: one per core).
-    #[arg(long)]
-    jobs: Option<usize>,
-    /// Print the summary as one JSON object on stdout.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    output: OutputArgs,
     /// Run only the I-th of N disjoint parts of the run list (every part draws the same tasks);
     /// `inhand eval merge` combines the parts' folders into the reports of the whole.
     #[arg(long, value_name = "I/N")]
@@ -74,10 +67,17 @@ struct MergeArgs {
     /// The parts' output folders (each with `shard.json` and `runs.json`).
     #[arg(required = true)]
     parts: Vec<PathBuf>,
-    /// Where the merged reports (and the task scenarios, drawn again) go.
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+/// Where the reports go, the threads, the JSON summary: the same for an evaluation and a merge.
+#[derive(Debug, clap::Args)]
+struct OutputArgs {
+    /// Where `summary.md`, `runs.json`, `success_vs_slip.png` and the task scenarios go.
     #[arg(long, default_value = "out/eval")]
     out: PathBuf,
-    /// Threads for drawing the tasks again (default: one per core).
+    /// Threads: runs at a time, and the drawing of the tasks (default: one per core).
     #[arg(long)]
     jobs: Option<usize>,
     /// Print the summary as one JSON object on stdout.
@@ -100,7 +100,7 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
     if args.tasks == 0 || args.seeds == 0 || args.slips.is_empty() {
         return Err(Error::InvalidConfig("--tasks, --seeds and --slips must not be zero or empty".into()));
     }
-    let pool = thread_pool(args.jobs)?;
+    let pool = thread_pool(args.output.jobs)?;
     let mut slips = args.slips.clone();
     slips.sort_by(f64::total_cmp);
     slips.dedup();
@@ -111,7 +111,7 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         slips: slips.clone(),
         task_seed: args.task_seed,
         ranges: TaskRanges::default(),
-        out: args.out.clone(),
+        out: args.output.out.clone(),
         plan_on: args.plan_on,
     };
     if args.planning_only {
@@ -167,18 +167,18 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         shard: args.shard,
     };
     if let Some(shard) = args.shard {
-        ShardManifest::new(shard, &args.scenarios, &header, prepared.specs.len()).write(&args.out)?;
+        ShardManifest::new(shard, &args.scenarios, &header, prepared.specs.len()).write(&args.output.out)?;
     }
-    report(&args.out, &header, &prepared, &runs, &summary, args.json)
+    report(&args.output.out, &header, &prepared, &runs, &summary, args.output.json)
 }
 
 fn run_merge(args: &MergeArgs) -> Result<i32> {
     let spinner = ProgressBar::new_spinner().with_message("drawing the evaluation's tasks again");
     spinner.enable_steady_tick(std::time::Duration::from_millis(200));
-    let merged = merge(&args.parts, &args.out, &thread_pool(args.jobs)?);
+    let merged = merge(&args.parts, &args.output.out, &thread_pool(args.output.jobs)?);
     spinner.finish_and_clear();
     let merged = merged?;
-    report(&args.out, &merged.header, &merged.prepared, &merged.runs, &merged.summary, args.json)
+    report(&args.output.out, &merged.header, &merged.prepared, &merged.runs, &merged.summary, args.output.json)
 }
 
 /// Writes the reports into `out` and prints the summary; an interrupted evaluation is an error
@@ -204,14 +204,14 @@ fn planning_only(args: &EvalArgs, config: &EvalConfig, pool: &rayon::ThreadPool)
     spinner.enable_steady_tick(std::time::Duration::from_millis(200));
     let rows = crate::eval::planning_census(config, pool)?;
     spinner.finish_and_clear();
-    std::fs::create_dir_all(&args.out).map_err(|e| Error::io(&args.out, e))?;
+    std::fs::create_dir_all(&args.output.out).map_err(|e| Error::io(&args.output.out, e))?;
     let markdown = crate::eval::census_markdown(&rows);
     let json = crate::eval::census_json(&rows);
     for (name, text) in [("planning.md", markdown.clone()), ("planning.json", format!("{json:#}\n"))] {
-        let path = args.out.join(name);
+        let path = args.output.out.join(name);
         std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
     }
-    if args.json {
+    if args.output.json {
         super::print_json(&json);
     } else {
         super::write_stdout(&markdown);

@@ -4,7 +4,7 @@
 
 use inhand::control::{yumi::default_grasp_configuration, DualArmModel};
 use inhand::geometry::Pose;
-use inhand::record::{PoseRecord, Recorder, RerunRecorder, RerunSink, RobotState, SessionInfo};
+use inhand::record::{PoseRecord, Recorder, RerunRecorder, RerunSink, RobotState};
 use rerun::components::{RotationQuat, Translation3D, TriangleIndices};
 use rerun::log::{Chunk, LogMsg, RowId};
 use rerun::{ComponentIdentifier, StoreKind};
@@ -90,17 +90,7 @@ fn the_recording_draws_every_link_mesh_posed_at_every_joint_state() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let path = dir.path().join("robot.rrd");
     let mut recorder = RerunRecorder::create(&RerunSink::File(path.clone())).expect("the .rrd is created");
-    let info = SessionInfo {
-        scenario_name: "robot".into(),
-        scenario_toml: String::new(),
-        scenario_path: String::new(),
-        seed: 0,
-        open_loop: false,
-        max_pushes: 1,
-        version: "0".into(),
-        grasping_arm: "left".into(),
-        joint_names: Vec::new(),
-    };
+    let info = crate::support::bare_session_info("robot");
     recorder.start(&info).expect("the session starts");
     // Three states 10 ms apart: the left arm's 4th joint (chain order: it turns link_4) moves,
     // then the left fingers open 5 mm.

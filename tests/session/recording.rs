@@ -274,21 +274,11 @@ fn the_rrd_of_a_session_replays_to_the_same_estimates_and_plans_as_its_mcap() {
 
 #[test]
 fn an_rrd_without_depth_images_or_session_is_refused_with_what_is_missing() {
-    use inhand::record::{Recorder, RerunRecorder, RerunSink, SessionInfo};
+    use inhand::record::{Recorder, RerunRecorder, RerunSink};
     let dir = tempfile::tempdir().unwrap();
     let empty = dir.path().join("no_frames.rrd");
     let mut recorder = RerunRecorder::create(&RerunSink::File(empty.clone())).unwrap();
-    let info = SessionInfo {
-        scenario_name: "x".into(),
-        scenario_toml: String::new(),
-        scenario_path: String::new(),
-        seed: 0,
-        open_loop: false,
-        max_pushes: 1,
-        version: "0".into(),
-        grasping_arm: "left".into(),
-        joint_names: Vec::new(),
-    };
+    let info = crate::support::bare_session_info("x");
     recorder.start(&info).unwrap();
     recorder.finish(&crate::support::no_plan_outcome()).unwrap();
     let (code, _, stderr) = inhand(&["replay", empty.to_str().unwrap()]);

@@ -97,6 +97,21 @@ pub(crate) fn p3(x: f64, y: f64, z: f64) -> Point3<f64> {
     Point3::new(x, y, z)
 }
 
+/// The parameters of a hand-made session: no scenario, no joint names, one push.
+pub(crate) fn bare_session_info(name: &str) -> inhand::record::SessionInfo {
+    inhand::record::SessionInfo {
+        scenario_name: name.into(),
+        scenario_toml: String::new(),
+        scenario_path: String::new(),
+        seed: 0,
+        open_loop: false,
+        max_pushes: 1,
+        version: "0".into(),
+        grasping_arm: "left".into(),
+        joint_names: Vec::new(),
+    }
+}
+
 /// The outcome of a session that ended without a plan and did nothing.
 pub(crate) fn no_plan_outcome() -> inhand::record::SessionOutcome {
     inhand::record::SessionOutcome {

@@ -53,7 +53,7 @@ fn no_file_refers_to_a_folder_beside_the_clone_or_to_data_by_an_absolute_path() 
         // Text, and the text parts of binary files (an MCAP's metadata, an .rrd's strings).
         let text = String::from_utf8_lossy(&bytes);
         let relative = path.strip_prefix(&root).unwrap().display().to_string();
-        if relative == "tests/repository.rs" || relative == ".gitignore" {
+        if relative == "tests/repository/mod.rs" || relative == ".gitignore" {
             continue; // it names what it looks for; a `/` there anchors a pattern at the root
         }
         if text.contains("../shared") {
