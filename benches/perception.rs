@@ -6,14 +6,17 @@
 //!   `tools/bench_icp_peers.sh` runs it next to the peers and prints the side-by-side table.
 //! - Self-generated data (a 512×424 Kinect v2 frame of the procedural hammer at 0.6 m in front of
 //!   a wall at 1 m): back-projection and filtering of the frame, nearest-neighbour queries of
-//!   [`VoxelIndex`] against the hashed [`SpatialGrid`], ICP of the view against a 50,000-point
-//!   model, and fusion (insert + normals) of one view.
+//!   [`VoxelIndex`] against the hashed [`SpatialGrid`] and against parry (a BVH over the model's
+//!   points, and the object's triangle mesh as a surface), each structure's build, ICP of the
+//!   view against a 50,000-point model, and fusion (insert + normals) of one view.
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use inhand::cloud::{MeshSampling, PointCloud, SpatialGrid, estimate_normals};
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Matrix3, Matrix4, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
-use inhand::parry3d::query::{Ray, RayCast};
+use inhand::parry3d::bounding_volume::Aabb;
+use inhand::parry3d::partitioning::{Bvh, BvhBuildStrategy};
+use inhand::parry3d::query::{PointProjection, PointQuery, Ray, RayCast};
 use inhand::perception::{
     CameraIntrinsics, DepthFilter, DepthFrame, FusedModel, FusionConfig, IcpConfig, IcpTarget, IcpTargetConfig,
     VoxelIndex, back_project, estimate_view_normals, filter_depth, register,
@@ -105,6 +108,7 @@ fn bench_peer_export(c: &mut Criterion) {
 
 /// The self-generated scene: a Kinect v2 frame of the procedural hammer and its 50k-point model.
 struct OwnScene {
+    object: ObjectModel,
     frame: DepthFrame,
     view: PointCloud,
     object_from_camera: Pose,
@@ -137,7 +141,7 @@ fn own_scene() -> Option<OwnScene> {
     let frame = DepthFrame::new(depth, intrinsics, Pose::identity(), 0.0).ok()?;
     let view = back_project(&frame, &frame.depth, Some(&mask)).ok()??;
     let model = object.surface_cloud(&MeshSampling { spacing: 0.0005, max_points: 50_000, seed: 3 }).ok()?;
-    Some(OwnScene { frame, view, object_from_camera: object_in_camera.inverse(), model })
+    Some(OwnScene { object, frame, view, object_from_camera: object_in_camera.inverse(), model })
 }
 
 fn bench_own(c: &mut Criterion) {
@@ -183,6 +187,27 @@ fn bench_own(c: &mut Criterion) {
     c.bench_function("nn/spatial_grid_6mm", |b| {
         b.iter(|| queries.iter().filter_map(|q| grid.nearest_within(q, 0.006)).count())
     });
+    // The same queries through parry (issue 15, item 7): a BVH with one leaf per model point, and
+    // the object's triangle mesh as a surface (the closest point on it, not a sample).
+    let points = scene.model.points();
+    let bvh_of_points = || Bvh::from_leaves(BvhBuildStrategy::default(), &points.iter().map(|p| Aabb::new(*p, *p)).collect::<Vec<_>>());
+    let bvh = bvh_of_points();
+    let nearest_in_bvh = |q: &Point3<f64>| bvh.project_point(q, 0.006, |i, _| Some(PointProjection::new(false, points[i as usize])));
+    c.bench_function("nn/parry_bvh_points_6mm", |b| b.iter(|| queries.iter().filter_map(nearest_in_bvh).count()));
+    let mesh = scene.object.mesh();
+    c.bench_function("nn/parry_trimesh_surface_6mm", |b| {
+        b.iter(|| queries.iter().filter_map(|q| mesh.project_local_point_with_max_dist(q, false, 0.006)).count())
+    });
+    if let Ok(index) = VoxelIndex::new(points, &normals, 0.004) {
+        let found = [
+            queries.iter().filter_map(|q| index.nearest_within(q, 0.006, u32::MAX)).count(),
+            queries.iter().filter_map(nearest_in_bvh).count(),
+            queries.iter().filter_map(|q| mesh.project_local_point_with_max_dist(q, false, 0.006)).count(),
+        ];
+        println!("RESULT nn_6mm queries={} found voxel_index={} parry_bvh={} parry_trimesh={}", queries.len(), found[0], found[1], found[2]);
+    }
+    c.bench_function("nn/build_voxel_index_50k", |b| b.iter(|| black_box(VoxelIndex::new(points, &normals, 0.004).is_ok())));
+    c.bench_function("nn/build_parry_bvh_50k", |b| b.iter(|| black_box(bvh_of_points())));
 
     c.bench_function("fusion/view_normals_6mm/threads_1", |b| {
         b.iter(|| pool.install(|| black_box(estimate_view_normals(&scene.view, 0.006, Point3::origin()))))
