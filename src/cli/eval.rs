@@ -37,6 +37,10 @@ pub(super) struct EvalArgs {
     /// The seed the tasks are drawn from.
     #[arg(long, default_value_t = 0)]
     task_seed: u64,
+    /// Run the tasks of an earlier evaluation (its output folder's `tasks.json`) instead of
+    /// drawing new ones, so that figures before and after a change compare on the same tasks.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["tasks", "task_seed"])]
+    tasks_from: Option<PathBuf>,
     /// The bound on pushes of every run.
     #[arg(long, default_value_t = 10)]
     max_pushes: usize,
@@ -113,6 +117,7 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         ranges: TaskRanges::default(),
         out: args.output.out.clone(),
         plan_on: args.plan_on,
+        tasks_from: args.tasks_from.clone(),
     };
     if args.planning_only {
         return planning_only(args, &config, &pool);
@@ -165,6 +170,7 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         plan_on: args.plan_on,
         interrupted: was_interrupted,
         shard: args.shard,
+        tasks_from: args.tasks_from.clone(),
     };
     if let Some(shard) = args.shard {
         ShardManifest::new(shard, &args.scenarios, &header, prepared.specs.len()).write(&args.output.out)?;

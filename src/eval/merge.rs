@@ -58,6 +58,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, pool: &rayon::ThreadPool) -> Result<M
         ranges: TaskRanges::default(),
         out: out.to_path_buf(),
         plan_on: header.plan_on,
+        tasks_from: header.tasks_from.clone(),
     };
     let prepared = prepare(&config, pool)?;
     if prepared.specs.len() != first.total_runs {

@@ -17,6 +17,7 @@
 
 mod causes;
 mod census;
+mod frozen_tasks;
 mod merge;
 mod plot;
 mod report;
@@ -29,6 +30,7 @@ mod tasks;
 pub use causes::FailureCause;
 pub use census::{census, census_json, census_markdown, CensusRow};
 pub use report::{runs_json, summary_json, summary_markdown, EvalHeader};
+pub use frozen_tasks::{read_frozen_tasks, write_frozen_tasks, TASKS_FILE};
 pub use merge::{merge, Merged};
 pub use runs::{run_all, Mode, RunRecord, RunSpec};
 pub use shard::{Shard, ShardManifest, SHARD_FILE};
@@ -74,6 +76,9 @@ pub struct EvalConfig {
     pub out: PathBuf,
     /// What the runs plan on (`[perception] plan_on` of every task file).
     pub plan_on: crate::session::PlanOn,
+    /// Take the tasks from this folder's `tasks.json` (an earlier evaluation's) instead of
+    /// drawing them.
+    pub tasks_from: Option<PathBuf>,
 }
 
 /// The evaluation ready to run.
@@ -106,15 +111,18 @@ pub fn prepare(config: &EvalConfig, pool: &rayon::ThreadPool) -> Result<Prepared
     if loaded.is_empty() {
         return Err(Error::file(&config.scenarios, "no scenario with a mesh or shape object to evaluate"));
     }
-    let drawn: Vec<Result<DrawnTasks>> = pool.install(|| {
-        loaded
-            .par_iter()
-            .map(|(scenario, _)| {
-                let model = scenario.object.model()?.ok_or_else(|| Error::file(&scenario.path, "no surface to simulate"))?;
-                draw_tasks(scenario, config.tasks, config.task_seed, &config.ranges, &|t| lab_holds(scenario, &model, t))
-            })
-            .collect()
-    });
+    let drawn: Vec<Result<DrawnTasks>> = match &config.tasks_from {
+        Some(dir) => frozen_for(dir, &loaded)?,
+        None => pool.install(|| {
+            loaded
+                .par_iter()
+                .map(|(scenario, _)| {
+                    let model = scenario.object.model()?.ok_or_else(|| Error::file(&scenario.path, "no surface to simulate"))?;
+                    draw_tasks(scenario, config.tasks, config.task_seed, &config.ranges, &|t| lab_holds(scenario, &model, t))
+                })
+                .collect()
+        }),
+    };
     let tasks_folder = config.out.join("tasks");
     std::fs::create_dir_all(&tasks_folder).map_err(|e| Error::io(&tasks_folder, e))?;
     let mut objects = Vec::new();
@@ -138,7 +146,26 @@ pub fn prepare(config: &EvalConfig, pool: &rayon::ThreadPool) -> Result<Prepared
         }
         objects.push(EvalObject { name: scenario.name.clone(), scenario: scenario.path.clone(), drawn });
     }
+    write_frozen_tasks(&config.out, &objects)?;
     Ok(Prepared { objects, skipped, specs })
+}
+
+/// The frozen tasks of `dir/tasks.json` for each loaded scenario; every object of the file must
+/// have its scenario in the folder and every scenario its tasks in the file.
+fn frozen_for(dir: &Path, loaded: &[(Scenario, String)]) -> Result<Vec<Result<DrawnTasks>>> {
+    let mut frozen = read_frozen_tasks(dir)?;
+    let path = dir.join(TASKS_FILE);
+    let drawn = loaded
+        .iter()
+        .map(|(scenario, _)| match frozen.iter().position(|(name, _)| *name == scenario.name) {
+            Some(i) => Ok(frozen.swap_remove(i).1),
+            None => Err(Error::file(&path, format!("has no tasks for the object {:?} ({})", scenario.name, scenario.path.display()))),
+        })
+        .collect();
+    if let Some((name, _)) = frozen.first() {
+        return Err(Error::file(&path, format!("has tasks for {name:?}, which no scenario of the folder is")));
+    }
+    Ok(drawn)
 }
 
 /// The planning census of every object of the folder (on `pool`), in file order.

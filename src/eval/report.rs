@@ -26,6 +26,8 @@ pub struct EvalHeader {
     pub interrupted: bool,
     /// The part of the run list made, when sharded (`None`: all of it, or a merge of the parts).
     pub shard: Option<super::Shard>,
+    /// The folder whose `tasks.json` gave the tasks (`None`: drawn from `task_seed`).
+    pub tasks_from: Option<std::path::PathBuf>,
 }
 
 /// `summary.md`.
@@ -33,14 +35,16 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
     let mut md = String::new();
     let runs = summary.overall[0].runs + summary.overall[1].runs;
     let _ = writeln!(md, "# inhand eval\n");
+    let tasks = match &header.tasks_from {
+        Some(dir) => format!("the tasks of `{}`", dir.join(super::TASKS_FILE).display()),
+        None => format!("up to {} random reachable tasks per object (drawn from seed {})", header.tasks, header.task_seed),
+    };
     let _ = writeln!(
         md,
-        "{runs} runs: up to {} random reachable tasks per object × {} seed(s) × slip {} × closed and open loop, planning on {}; tasks drawn from seed {}, at most {} pushes a run (inhand {}).{}\n",
-        header.tasks,
+        "{runs} runs: {tasks} × {} seed(s) × slip {} × closed and open loop, planning on {}; at most {} pushes a run (inhand {}).{}\n",
         header.seeds,
         list(&header.slips),
         header.plan_on.label(),
-        header.task_seed,
         header.max_pushes,
         env!("CARGO_PKG_VERSION"),
         if header.interrupted { " **Interrupted: the runs not made are missing.**" } else { "" }

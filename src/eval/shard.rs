@@ -80,6 +80,9 @@ pub struct ShardManifest {
     pub max_pushes: usize,
     /// `--plan-on`: `perceived` or `model`.
     pub plan_on: String,
+    /// `--tasks-from`, when the tasks were not drawn.
+    #[serde(default)]
+    pub tasks_from: Option<PathBuf>,
     /// Runs in the whole list.
     pub total_runs: usize,
     /// Whether this part was stopped before all its runs were made.
@@ -99,6 +102,7 @@ impl ShardManifest {
             task_seed: header.task_seed,
             max_pushes: header.max_pushes,
             plan_on: header.plan_on.as_str().to_string(),
+            tasks_from: header.tasks_from.clone(),
             total_runs,
             interrupted: header.interrupted,
         }
@@ -138,12 +142,16 @@ impl ShardManifest {
             plan_on,
             interrupted,
             shard: None,
+            tasks_from: self.tasks_from.clone(),
         })
     }
 
     /// Whether `other` is a part of the same evaluation.
     pub fn same_evaluation(&self, other: &Self) -> bool {
-        let key = |m: &Self| (m.scenarios.clone(), m.tasks, m.seeds, m.slips.clone(), m.task_seed, m.max_pushes, m.plan_on.clone(), m.total_runs, m.shard.count);
+        let key = |m: &Self| {
+            let parameters = (m.scenarios.clone(), m.tasks, m.seeds, m.slips.clone(), m.task_seed, m.max_pushes, m.plan_on.clone());
+            (parameters, m.tasks_from.clone(), m.total_runs, m.shard.count)
+        };
         key(self) == key(other)
     }
 }
