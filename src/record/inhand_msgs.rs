@@ -310,7 +310,7 @@ mod tests {
     use super::*;
 
     fn pose(x: f64) -> PoseRecord {
-        PoseRecord { translation: [x, 0.2 + 1e-17, -0.3], rotation_xyzw: [0.0, 0.0, 0.7071067811865476, 0.7071067811865476] }
+        PoseRecord { translation: [x, 0.2 + 1e-17, -0.3], rotation_xyzw: [0.0, 0.0, std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2] }
     }
 
     fn push(kind: &str) -> PlannedPush {

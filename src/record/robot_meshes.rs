@@ -6,6 +6,7 @@
 //! identity), metres.
 
 use crate::{Error, Result};
+use nalgebra::Vector3;
 
 /// One of the robot's meshes as shipped under `data/yumi/meshes/`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,32 +51,21 @@ pub(super) struct TriangleMesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
-fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
 /// Per-vertex normals: each triangle adds its (area-weighted) cross product to its corners. A
 /// vertex of degenerate triangles only gets +z, so every normal is unit length.
 fn vertex_normals(positions: &[[f32; 3]], triangles: &[[u32; 3]]) -> Vec<[f32; 3]> {
-    let mut sums = vec![[0.0f32; 3]; positions.len()];
+    let mut sums = vec![Vector3::<f32>::zeros(); positions.len()];
     for triangle in triangles {
-        let [a, b, c] = triangle.map(|i| positions[i as usize]);
-        let normal = cross(sub(b, a), sub(c, a));
+        let [a, b, c] = triangle.map(|i| Vector3::from(positions[i as usize]));
+        let normal = (b - a).cross(&(c - a));
         for &i in triangle {
-            let sum = &mut sums[i as usize];
-            for k in 0..3 {
-                sum[k] += normal[k];
-            }
+            sums[i as usize] += normal;
         }
     }
     sums.into_iter()
-        .map(|[x, y, z]| {
-            let length = (x * x + y * y + z * z).sqrt();
-            if length > 0.0 && length.is_finite() { [x / length, y / length, z / length] } else { [0.0, 0.0, 1.0] }
+        .map(|sum| match sum.try_normalize(0.0) {
+            Some(unit) if unit.iter().all(|c| c.is_finite()) => unit.into(),
+            _ => [0.0, 0.0, 1.0],
         })
         .collect()
 }

@@ -383,7 +383,7 @@ mod tests {
                     header: header("world"),
                     child_frame_id: "fingertip".into(),
                     translation: [0.1, 0.2 + 1e-17, -0.3],
-                    rotation_xyzw: [0.0, 0.0, 0.7071067811865476, 0.7071067811865476],
+                    rotation_xyzw: [0.0, 0.0, std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2],
                 },
                 TransformStamped {
                     header: header("world"),

@@ -130,7 +130,7 @@ impl Scenario {
         Ok(Self {
             name: file.name,
             path: path.to_path_buf(),
-            object: ObjectSpec::from_table(file.object, base).map_err(|m| invalid(m))?,
+            object: ObjectSpec::from_table(file.object, base).map_err(invalid)?,
             grasp: ObjectGrasp { contact, closing_axis, angle: file.grasp.angle },
             goal: Goal { contact: goal_contact, angle: file.goal.angle },
             planner: file.planner,

@@ -152,7 +152,7 @@ pub struct GraspEstimator {
 impl GraspEstimator {
     /// An estimator reporting grasps in `plane` (the task's sliding plane).
     pub fn new(config: PerceptionConfig, plane: SlidingPlane) -> Result<Self> {
-        let model = FusedModel::new(config.fusion.clone())?;
+        let model = FusedModel::new(config.fusion)?;
         Ok(Self { config, plane, model, target: None, frames_seen: 0, space: Arc::default() })
     }
 

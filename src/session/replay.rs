@@ -98,7 +98,7 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
             let object_in_fingertip = estimate.grasp.object_in_fingertip;
             let mut replayed = compare(record, &estimate.grasp.grasp);
             if record.decision.starts_with(decide::LOOK_DECISION) {
-                held_after_look = Some(estimate.grasp.clone());
+                held_after_look = Some(estimate.grasp);
             }
             if let Some(recorded_plan) = &record.plan {
                 let avoid: Vec<Point3<f64>> = record.avoided.iter().map(|p| Point3::from(*p)).collect();
@@ -152,7 +152,7 @@ fn compare(record: &StepRecord, grasp: &crate::geometry::PlanarGrasp) -> Replaye
 
 /// The last robot state at or before `time` (the arms are still while the camera looks).
 fn state_at(states: &[RobotState], time: f64) -> Option<&RobotState> {
-    states.iter().filter(|s| s.time <= time + 1e-9).last()
+    states.iter().filter(|s| s.time <= time + 1e-9).next_back()
 }
 
 fn joints_of(state: &RobotState) -> Result<(JointVector, [f64; 2])> {

@@ -193,7 +193,7 @@ impl Session<'_> {
         };
         let mut expected = estimate.grasp.object_in_fingertip;
         // The open loop plans to the tolerances of its one estimate.
-        let first_grasp = estimate.grasp.clone();
+        let first_grasp = estimate.grasp;
         let mut estimate = Some(estimate);
         let mut avoid: Vec<Point3<f64>> = Vec::new();
         let mut plan = None;
@@ -326,7 +326,7 @@ impl Session<'_> {
         self.clock += report.duration;
         self.view_offset += report.turned;
         self.view_turns += 1;
-        self.held_after_look = Some(estimate.grasp.clone());
+        self.held_after_look = Some(estimate.grasp);
         self.robot_view()?;
         Ok(true)
     }
