@@ -2,6 +2,7 @@
 //! casting with parry — the object mesh through its BVH, the grippers' boxes, the table plane —
 //! in parallel over rows, then the noise model of [`DepthNoise`].
 
+use super::calibration::CalibrationError;
 use super::gripper::SurfaceLabel;
 use super::noise::{row_rng, DepthNoise};
 use super::world::World;
@@ -38,6 +39,14 @@ pub struct CameraConfig {
     pub image_down: [f64; 3],
     /// The noise model.
     pub noise: DepthNoise,
+    /// How far the true camera sits from its calibrated pose (the one perception is told),
+    /// metres, in a direction drawn from the seed. 0.002 is a good hand-eye calibration; the
+    /// default is 0 until the grasp estimate recovers from a large slip under such an error (a
+    /// 5 cm jump is then registered 4 cm off: the jump fault test fails).
+    pub calibration_error_m: f64,
+    /// How far the true camera is turned from its calibrated orientation, degrees (0.3 after a
+    /// good calibration; default 0, as above).
+    pub calibration_error_deg: f64,
 }
 
 impl Default for CameraConfig {
@@ -49,6 +58,8 @@ impl Default for CameraConfig {
             eye_offset: [-0.35, -0.25, 0.68],
             image_down: [-1.0, 0.0, 0.0],
             noise: DepthNoise::default(),
+            calibration_error_m: 0.0,
+            calibration_error_deg: 0.0,
         }
     }
 }
@@ -85,7 +96,10 @@ pub struct RenderedFrame {
 #[derive(Debug, Clone, PartialEq)]
 pub struct DepthCamera {
     intrinsics: CameraIntrinsics,
+    /// The pose it renders from (the truth).
     camera_in_world: Pose,
+    /// The calibrated pose its frames report (what perception is told).
+    reported_in_world: Pose,
     noise: DepthNoise,
     seed: u64,
 }
@@ -102,24 +116,35 @@ struct Hit {
 const NO_HIT: Hit = Hit { depth: f64::INFINITY, cos_incidence: 0.0, label: SurfaceLabel::None };
 
 impl DepthCamera {
-    /// The camera of `config` for `world` (its default pose looks at the world's grasp); the
-    /// noise is seeded with the world's seed.
+    /// The camera of `config` for `world` (its calibrated pose looks at the world's grasp; the
+    /// true one is off by the calibration error); the noise and the error's directions are
+    /// seeded with the world's seed.
     pub fn new(config: &CameraConfig, world: &World) -> Result<Self> {
         let grasp_in_world = world.fingertip_in_world() * Point3::origin();
-        let pose = config.camera_in_world(&grasp_in_world)?;
-        Self::with_pose(config.intrinsics, pose, config.noise.clone(), world.config().seed)
+        let calibrated = config.camera_in_world(&grasp_in_world)?;
+        let error = CalibrationError { translation_m: config.calibration_error_m, rotation_deg: config.calibration_error_deg };
+        error.validate()?;
+        let seed = world.config().seed;
+        let mut camera = Self::with_pose(config.intrinsics, error.true_pose(&calibrated, seed), config.noise.clone(), seed)?;
+        camera.reported_in_world = calibrated;
+        Ok(camera)
     }
 
-    /// A camera at an explicit pose.
+    /// A perfectly calibrated camera at an explicit pose.
     pub fn with_pose(intrinsics: CameraIntrinsics, camera_in_world: Pose, noise: DepthNoise, seed: u64) -> Result<Self> {
         intrinsics.validate()?;
         noise.validate()?;
-        Ok(Self { intrinsics, camera_in_world, noise, seed })
+        Ok(Self { intrinsics, camera_in_world, reported_in_world: camera_in_world, noise, seed })
     }
 
-    /// The optical frame in the world.
+    /// The optical frame in the world: where the camera truly is.
     pub fn camera_in_world(&self) -> Pose {
         self.camera_in_world
+    }
+
+    /// The calibrated optical frame its frames report.
+    pub fn reported_in_world(&self) -> Pose {
+        self.reported_in_world
     }
 
     /// The intrinsics.
@@ -139,7 +164,7 @@ impl DepthCamera {
             }
         });
         let labels = hits.iter().map(|h| h.label).collect();
-        let frame = DepthFrame::new(depth, self.intrinsics, self.camera_in_world, timestamp)?;
+        let frame = DepthFrame::new(depth, self.intrinsics, self.reported_in_world, timestamp)?;
         Ok(RenderedFrame { frame, labels })
     }
 

@@ -87,6 +87,7 @@
 //! a separate `[faults]` table will act on the world from outside [`World::move_grippers`] and
 //! on the frames from outside [`DepthCamera::render`]. [`GripperState`] is recorded for them.
 
+mod calibration;
 mod camera;
 mod config;
 mod contact;
@@ -101,6 +102,7 @@ mod surface;
 mod world;
 mod world_faults;
 
+pub use calibration::CalibrationError;
 pub use camera::{CameraConfig, DepthCamera, RenderedFrame};
 pub use config::{GripperGeometry, SimConfig};
 pub use contact::PusherContact;

@@ -142,3 +142,33 @@ fn camera_looking_along_image_down_is_refused() {
     assert!(DepthCamera::new(&config, &world()).is_err());
     let _: Pose = CameraConfig::default().camera_in_world(&Point3::origin()).unwrap();
 }
+
+/// `[camera] calibration_error_m` and `calibration_error_deg`: the frames report the calibrated
+/// pose while the camera renders from one off by exactly those sizes, so a box corner seen in the
+/// image back-projects off the truth by about the error.
+#[test]
+fn a_miscalibrated_camera_reports_its_calibrated_pose_and_renders_from_the_true_one() {
+    let world = world();
+    let calibrated = CameraConfig { noise: DepthNoise::none(), ..looking_down() };
+    let miscalibrated = CameraConfig { calibration_error_m: 0.002, calibration_error_deg: 0.3, ..calibrated.clone() };
+    let exact = DepthCamera::new(&calibrated, &world).unwrap();
+    let off = DepthCamera::new(&miscalibrated, &world).unwrap();
+    assert_eq!(off.reported_in_world(), exact.camera_in_world(), "perception is told the calibrated pose");
+    let error = exact.camera_in_world().inverse() * off.camera_in_world();
+    assert!((error.translation.vector.norm() - 0.002).abs() < 1e-12);
+    assert!((error.rotation.angle().to_degrees() - 0.3).abs() < 1e-9);
+
+    let (seen_exact, seen_off) = (exact.render(&world, 0, 0.0).unwrap(), off.render(&world, 0, 0.0).unwrap());
+    assert_eq!(seen_off.frame.camera_in_world, exact.camera_in_world());
+    // The free top point, back-projected from the pixel the calibrated camera sees it at.
+    let point = free_top_point();
+    let (u, v, _) = pixel_of(&seen_exact, &point);
+    let back = |frame: &RenderedFrame| {
+        let k = &frame.frame.intrinsics;
+        let z = frame.frame.depth_m(u, v).unwrap();
+        frame.frame.camera_in_world * Point3::new((f64::from(u) - k.cx) / k.fx * z, (f64::from(v) - k.cy) / k.fy * z, z)
+    };
+    let shift = (back(&seen_off) - back(&seen_exact)).norm();
+    // 2 mm plus 0.3° at 0.8 m (4.2 mm) at most; a surface point moves at least a little.
+    assert!(shift > 2e-4 && shift < 0.002 + 0.8 * 0.3f64.to_radians() + 1e-3, "shifted {shift} m");
+}
