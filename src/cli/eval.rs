@@ -126,7 +126,8 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
     spinner.enable_steady_tick(std::time::Duration::from_millis(200));
     let prepared = prepare(&config, &pool)?;
     spinner.finish_and_clear();
-    for object in prepared.objects.iter().filter(|o| o.drawn.tasks.len() < args.tasks) {
+    // A frozen task set has the tasks it has; only a draw can fall short of --tasks.
+    for object in prepared.objects.iter().filter(|o| args.tasks_from.is_none() && o.drawn.tasks.len() < args.tasks) {
         tracing::warn!(
             "{}: {} reachable task(s) of {} found in {} candidates",
             object.name,
