@@ -13,6 +13,8 @@ pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
 pub const MAX_IMAGE_PIXELS: u64 = 4096 * 4096;
 /// Largest JSON or TOML description (camera intrinsics, scenario), bytes.
 pub const MAX_TEXT_BYTES: u64 = 1 << 20;
+/// Largest report an evaluation reads back (`runs.json`, `tasks.json`, `shard.json`), bytes.
+pub const MAX_REPORT_BYTES: u64 = 256 << 20;
 
 /// An error when `path` is larger than `max` bytes (`what` names the kind of file).
 pub fn check_size(path: &Path, max: u64, what: &str) -> Result<()> {
@@ -21,6 +23,12 @@ pub fn check_size(path: &Path, max: u64, what: &str) -> Result<()> {
         return Err(Error::file(path, format!("{size} bytes is too large for {what} (at most {max})")));
     }
     Ok(())
+}
+
+/// The text of `path`, refused when larger than `max` bytes (`what` names the kind of file).
+pub fn read_text(path: &Path, max: u64, what: &str) -> Result<String> {
+    check_size(path, max, what)?;
+    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
 }
 
 /// An error when `bytes` are a PNG whose header declares more than [`MAX_IMAGE_PIXELS`] pixels

@@ -3,7 +3,6 @@
 //! better planner changes the draw; figures before and after a change compare fairly only on the
 //! same tasks, and this file carries them exactly (f64 round trip).
 
-use super::shard::read_json_text;
 use super::tasks::{DrawnTasks, EvalTask, TaskKind};
 use super::EvalObject;
 use crate::geometry::ObjectGrasp;
@@ -61,7 +60,7 @@ pub fn write_frozen_tasks(out: &Path, objects: &[EvalObject]) -> Result<()> {
 pub fn read_frozen_tasks(dir: &Path) -> Result<Vec<(String, DrawnTasks)>> {
     let path = dir.join(TASKS_FILE);
     let set: FrozenSet =
-        serde_json::from_str(&read_json_text(&path)?).map_err(|e| Error::file(&path, format!("not a task set: {e}")))?;
+        serde_json::from_str(&crate::files::read_text(&path, crate::files::MAX_REPORT_BYTES, "a task set")?).map_err(|e| Error::file(&path, format!("not a task set: {e}")))?;
     if set.schema_version != 1 {
         return Err(Error::file(&path, format!("task set schema_version {} (this inhand reads 1)", set.schema_version)));
     }

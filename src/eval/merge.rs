@@ -1,7 +1,7 @@
 //! `inhand eval merge DIR...`: the parts of a sharded evaluation ([`super::shard`]) combined
 //! into the runs, in the run list's order, that one unsharded evaluation makes.
 
-use super::shard::{read_json_text, ShardManifest};
+use super::shard::ShardManifest;
 use super::{prepare, EvalConfig, EvalHeader, Mode, Prepared, RunRecord, Summary, TaskRanges};
 use crate::record::{SessionOutcome, Verdict};
 use crate::{Error, Result};
@@ -48,7 +48,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, pool: &rayon::ThreadPool) -> Result<M
         return Err(Error::InvalidConfig(format!("parts {} are missing (every part's folder must be given)", missing_parts.join(", "))));
     }
 
-    let header = first.header(manifests.iter().any(|m| m.interrupted))?;
+    let header = first.header(manifests.iter().any(|m| m.interrupted));
     let config = EvalConfig {
         scenarios: first.scenarios.clone(),
         tasks: header.tasks,
@@ -71,7 +71,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, pool: &rayon::ThreadPool) -> Result<M
     let mut found: HashMap<RunKey, std::result::Result<SessionOutcome, String>> = HashMap::new();
     for dir in dirs {
         let path = dir.join("runs.json");
-        let json: Value = serde_json::from_str(&read_json_text(&path)?).map_err(|e| Error::file(&path, format!("not JSON: {e}")))?;
+        let json: Value = serde_json::from_str(&crate::files::read_text(&path, crate::files::MAX_REPORT_BYTES, "an evaluation's runs")?).map_err(|e| Error::file(&path, format!("not JSON: {e}")))?;
         let runs = json["runs"].as_array().ok_or_else(|| Error::file(&path, "no `runs` list"))?;
         for (i, run) in runs.iter().enumerate() {
             let (key, outcome) = run_from_json(run).map_err(|e| Error::file(&path, format!("run {i}: {e}")))?;

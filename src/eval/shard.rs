@@ -79,7 +79,7 @@ pub struct ShardManifest {
     /// `--max-pushes`.
     pub max_pushes: usize,
     /// `--plan-on`: `perceived` or `model`.
-    pub plan_on: String,
+    pub plan_on: PlanOn,
     /// `--tasks-from`, when the tasks were not drawn.
     #[serde(default)]
     pub tasks_from: Option<PathBuf>,
@@ -101,7 +101,7 @@ impl ShardManifest {
             slips: header.slips.clone(),
             task_seed: header.task_seed,
             max_pushes: header.max_pushes,
-            plan_on: header.plan_on.as_str().to_string(),
+            plan_on: header.plan_on,
             tasks_from: header.tasks_from.clone(),
             total_runs,
             interrupted: header.interrupted,
@@ -118,7 +118,7 @@ impl ShardManifest {
     /// Reads `DIR/shard.json`.
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join(SHARD_FILE);
-        let text = read_json_text(&path)?;
+        let text = crate::files::read_text(&path, crate::files::MAX_REPORT_BYTES, "a shard description")?;
         let manifest: Self = serde_json::from_str(&text).map_err(|e| Error::file(&path, format!("not a shard description: {e}")))?;
         if manifest.schema_version != 1 {
             return Err(Error::file(&path, format!("shard schema_version {} (this inhand reads 1)", manifest.schema_version)));
@@ -127,39 +127,28 @@ impl ShardManifest {
     }
 
     /// The header of the whole evaluation (`interrupted` as given).
-    pub fn header(&self, interrupted: bool) -> Result<EvalHeader> {
-        let plan_on = match self.plan_on.as_str() {
-            "perceived" => PlanOn::Perceived,
-            "model" => PlanOn::Model,
-            other => return Err(Error::InvalidConfig(format!("shard plan_on {other:?} is neither perceived nor model"))),
-        };
-        Ok(EvalHeader {
+    pub fn header(&self, interrupted: bool) -> EvalHeader {
+        EvalHeader {
             tasks: self.tasks,
             seeds: self.seeds,
             slips: self.slips.clone(),
             task_seed: self.task_seed,
             max_pushes: self.max_pushes,
-            plan_on,
+            plan_on: self.plan_on,
             interrupted,
             shard: None,
             tasks_from: self.tasks_from.clone(),
-        })
+        }
     }
 
     /// Whether `other` is a part of the same evaluation.
     pub fn same_evaluation(&self, other: &Self) -> bool {
         let key = |m: &Self| {
-            let parameters = (m.scenarios.clone(), m.tasks, m.seeds, m.slips.clone(), m.task_seed, m.max_pushes, m.plan_on.clone());
+            let parameters = (m.scenarios.clone(), m.tasks, m.seeds, m.slips.clone(), m.task_seed, m.max_pushes, m.plan_on);
             (parameters, m.tasks_from.clone(), m.total_runs, m.shard.count)
         };
         key(self) == key(other)
     }
-}
-
-/// An evaluation's JSON file (a large evaluation's `runs.json` is megabytes), size-checked.
-pub(super) fn read_json_text(path: &Path) -> Result<String> {
-    crate::files::check_size(path, crate::files::MAX_GEOMETRY_BYTES, "an evaluation's JSON")?;
-    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
 }
 
 #[cfg(test)]

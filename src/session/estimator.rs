@@ -11,7 +11,7 @@ use crate::perception::{
 };
 use crate::{Error, Result};
 use nalgebra::Vector3;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// Parameters of the perception pipeline (the scenario's optional `[perception]` table).
@@ -52,7 +52,7 @@ pub struct PerceptionConfig {
 }
 
 /// The `[perception] plan_on` choice (and `inhand eval --plan-on`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum PlanOn {
     /// The fused model of the frames seen so far, with the space they observed.
