@@ -143,23 +143,18 @@ pub(super) fn fill_holes(mut footprint: Vec<bool>, width: usize, height: usize) 
         .chain((0..height).flat_map(|j| [j * width, j * width + width - 1]))
         .filter(|&c| !footprint[c])
         .collect();
-    while let Some(c) = stack.pop() {
-        if outside[c] || footprint[c] {
-            continue;
-        }
+    for &c in &stack {
         outside[c] = true;
+    }
+    // Every cell on the stack is outside already, so each cell is pushed at most once.
+    while let Some(c) = stack.pop() {
         let (i, j) = (c % width, c / width);
-        if i > 0 {
-            stack.push(c - 1);
-        }
-        if i + 1 < width {
-            stack.push(c + 1);
-        }
-        if j > 0 {
-            stack.push(c - width);
-        }
-        if j + 1 < height {
-            stack.push(c + width);
+        let neighbours = [(i > 0).then(|| c - 1), (i + 1 < width).then(|| c + 1), (j > 0).then(|| c - width), (j + 1 < height).then(|| c + width)];
+        for n in neighbours.into_iter().flatten() {
+            if !outside[n] && !footprint[n] {
+                outside[n] = true;
+                stack.push(n);
+            }
         }
     }
     for (cell, out) in footprint.iter_mut().zip(outside) {
@@ -178,23 +173,37 @@ pub(super) fn close(cells: &[bool], width: usize, height: usize, radius: usize) 
 /// `erode = false`: a cell is set when any cell of its square is; `erode = true`: when all are
 /// (cells beyond the grid count as unset).
 fn square_filter(cells: &[bool], width: usize, height: usize, radius: usize, erode: bool) -> Vec<bool> {
-    let pass = |input: &[bool], len: usize, count: usize, at: &dyn Fn(usize, usize) -> usize| -> Vec<bool> {
-        let mut out = vec![false; input.len()];
-        let mut prefix = vec![0u32; len + 1];
-        for line in 0..count {
-            for k in 0..len {
-                prefix[k + 1] = prefix[k] + input[at(line, k)] as u32;
-            }
-            for k in 0..len {
-                let (a, b) = (k.saturating_sub(radius), (k + radius + 1).min(len));
-                let set = prefix[b] - prefix[a];
-                out[at(line, k)] = if erode { set as usize == 2 * radius + 1 } else { set > 0 };
-            }
+    if width == 0 || height == 0 {
+        return cells.to_vec();
+    }
+    let full = 2 * radius as u32 + 1;
+    let keep = |set: u32| if erode { set == full } else { set > 0 };
+    // Rows: a prefix sum along each row.
+    let mut rows = vec![false; cells.len()];
+    let mut prefix = vec![0u32; width + 1];
+    for (row, out) in cells.chunks_exact(width).zip(rows.chunks_exact_mut(width)) {
+        for (i, &cell) in row.iter().enumerate() {
+            prefix[i + 1] = prefix[i] + u32::from(cell);
         }
-        out
-    };
-    let rows = pass(cells, width, height, &|j, i| j * width + i);
-    pass(&rows, height, width, &|i, j| j * width + i)
+        for (i, out) in out.iter_mut().enumerate() {
+            *out = keep(prefix[(i + radius + 1).min(width)] - prefix[i.saturating_sub(radius)]);
+        }
+    }
+    // Columns: prefix sums down every column at once, row by row (row-major, in cache order).
+    let mut columns = vec![0u32; (height + 1) * width];
+    for j in 0..height {
+        for i in 0..width {
+            columns[(j + 1) * width + i] = columns[j * width + i] + u32::from(rows[j * width + i]);
+        }
+    }
+    let mut out = vec![false; cells.len()];
+    for j in 0..height {
+        let (top, bottom) = (j.saturating_sub(radius) * width, (j + radius + 1).min(height) * width);
+        for i in 0..width {
+            out[j * width + i] = keep(columns[bottom + i] - columns[top + i]);
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -29,8 +29,17 @@ pub(super) struct IndexedPoint {
     pub uv: Vector2<f64>,
     /// h = z̃ᵀp̃, metres.
     pub height: f64,
-    /// The unit normal's projection on the plane, when the cloud has normals.
-    pub normal_uv: Option<Vector2<f64>>,
+    /// The direction of the unit normal's projection on the plane, when the cloud has a normal
+    /// there that lies near the plane (projection ≥ 0.7): a side face a pusher could push.
+    pub side_normal: Option<Vector2<f64>>,
+}
+
+impl IndexedPoint {
+    /// The record of object-frame point `p` with normal `normal` in the frame of the index.
+    fn new(frame: &SlidingPlane, p: &Point3<f64>, normal: Option<&Vector3<f64>>) -> Self {
+        let side_normal = normal.map(|n| frame.project_direction(n)).filter(|n| n.norm() >= 0.7).map(|n| n.normalize());
+        Self { uv: frame.project(p), height: frame.height(p), side_normal }
+    }
 }
 
 /// The face a pusher meets at a border cell: outward unit normal (plane axes) and the mean
@@ -94,6 +103,33 @@ enum FaceFit {
     Face { normal: Vector2<f64>, height: f64 },
 }
 
+/// The in-plane normals of one cell's points, summed for [`SliceIndex::face_normal`]: the unit
+/// in-plane normals of the points whose normal lies near the plane (projection ≥ 0.7), their
+/// heights and their count.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct CellNormals {
+    sum: Vector2<f64>,
+    height: f64,
+    count: usize,
+}
+
+impl CellNormals {
+    /// Adds a point's normal, when it lies near the plane.
+    fn add(&mut self, point: &IndexedPoint) {
+        if let Some(normal) = point.side_normal {
+            self.sum += normal;
+            self.height += point.height;
+            self.count += 1;
+        }
+    }
+
+    fn merge(&mut self, other: &CellNormals) {
+        self.sum += other.sum;
+        self.height += other.height;
+        self.count += other.count;
+    }
+}
+
 /// Grids are extended in blocks of this many cells, so that small growth does not reallocate.
 const GROWTH_BLOCK: i64 = 16;
 
@@ -106,6 +142,7 @@ pub(super) struct SliceIndex {
     grid: CellGrid,
     points: Vec<Vec<IndexedPoint>>,
     min_height: Vec<f64>,
+    normals: Vec<CellNormals>,
     has_data: Vec<bool>,
     footprint: Vec<bool>,
     surfaces: Vec<Option<BorderSurface>>,
@@ -135,6 +172,7 @@ impl SliceIndex {
             settings,
             points: vec![Vec::new(); grid.len()],
             min_height: vec![f64::INFINITY; grid.len()],
+            normals: vec![CellNormals::default(); grid.len()],
             has_data: vec![false; grid.len()],
             footprint: vec![false; grid.len()],
             surfaces: vec![None; grid.len()],
@@ -142,8 +180,15 @@ impl SliceIndex {
             normal_radius: (3.0 * grid.cell()).max(0.006),
             grid,
         };
-        for record in records {
-            let c = index.grid.index_of(&record.uv).expect("the grid covers every point");
+        let cells: Vec<usize> = records.iter().map(|r| index.grid.index_of(&r.uv).expect("the grid covers every point")).collect();
+        let mut counts = vec![0usize; index.grid.len()];
+        for &c in &cells {
+            counts[c] += 1;
+        }
+        for (points, &count) in index.points.iter_mut().zip(&counts) {
+            points.reserve_exact(count);
+        }
+        for (record, c) in records.into_iter().zip(cells) {
             index.points[c].push(record);
         }
         let all: Vec<usize> = (0..index.grid.len()).collect();
@@ -182,11 +227,7 @@ impl SliceIndex {
     /// surfaces within reach of a change, are recomputed.
     pub(super) fn apply(&mut self, removed: &[(Point3<f64>, Option<Vector3<f64>>)], added: &[(Point3<f64>, Option<Vector3<f64>>)]) {
         let frame = SlidingPlane::new(Point3::origin(), &self.axis).expect("the index's axis is valid");
-        let to_record = |(p, n): &(Point3<f64>, Option<Vector3<f64>>)| IndexedPoint {
-            uv: frame.project(p),
-            height: frame.height(p),
-            normal_uv: n.map(|n| frame.project_direction(&n)),
-        };
+        let to_record = |(p, n): &(Point3<f64>, Option<Vector3<f64>>)| IndexedPoint::new(&frame, p, n.as_ref());
         let added: Vec<IndexedPoint> = added.iter().map(to_record).collect();
         if !added.is_empty() {
             let (lo, hi) = bounds(&added);
@@ -223,6 +264,7 @@ impl SliceIndex {
         }
         self.points = points;
         self.min_height = vec![f64::INFINITY; n];
+        self.normals = vec![CellNormals::default(); n];
         self.has_data = vec![false; n];
         self.footprint = vec![false; n];
         self.surfaces = vec![None; n];
@@ -235,10 +277,23 @@ impl SliceIndex {
     fn refresh_cells(&mut self, cells: &[usize]) {
         for &c in cells {
             let list = &mut self.points[c];
-            list.sort_by(|a, b| {
-                a.height.total_cmp(&b.height).then(a.uv.x.total_cmp(&b.uv.x)).then(a.uv.y.total_cmp(&b.uv.y))
+            // A total order on everything a point holds: equal points are interchangeable, so
+            // the order never depends on the order the points came in.
+            list.sort_unstable_by(|a, b| {
+                let normal = |p: &IndexedPoint| p.side_normal.map_or([f64::NAN; 2], |n| [n.x, n.y]);
+                let (na, nb) = (normal(a), normal(b));
+                a.height
+                    .total_cmp(&b.height)
+                    .then(a.uv.x.total_cmp(&b.uv.x))
+                    .then(a.uv.y.total_cmp(&b.uv.y))
+                    .then(na[0].total_cmp(&nb[0]))
+                    .then(na[1].total_cmp(&nb[1]))
             });
             self.min_height[c] = list.first().map_or(f64::INFINITY, |p| p.height);
+            self.normals[c] = list.iter().fold(CellNormals::default(), |mut sum, p| {
+                sum.add(p);
+                sum
+            });
             self.has_data[c] = !list.is_empty();
         }
     }
@@ -316,18 +371,21 @@ impl SliceIndex {
 
     /// The mean in-plane normal and height of the points with normals within `radius` of `at`.
     fn face_normal(&self, at: &Vector2<f64>, radius: f64, min_agreement: f64) -> FaceFit {
-        let (mut sum, mut height, mut count) = (Vector2::zeros(), 0.0, 0usize);
+        let half = self.grid.cell() / 2.0;
+        // A cell whose farthest corner is within the radius contributes all its points: its sums.
+        let inside = (radius * radius) * (1.0 - 1e-12);
+        let mut total = CellNormals::default();
         for c in self.grid.cells_near(*at, radius) {
-            for point in &self.points[c] {
-                let Some(normal) = point.normal_uv else { continue };
-                if (point.uv - at).norm() > radius || normal.norm() < 0.7 {
-                    continue;
-                }
-                sum += normal.normalize();
-                height += point.height;
-                count += 1;
+            let off = (self.grid.center(c) - at).abs().add_scalar(half);
+            if off.norm_squared() < inside {
+                total.merge(&self.normals[c]);
+                continue;
+            }
+            for point in self.points[c].iter().filter(|p| (p.uv - at).norm_squared() <= radius * radius) {
+                total.add(point);
             }
         }
+        let CellNormals { sum, height, count } = total;
         if count < 3 {
             FaceFit::TooFew
         } else if sum.norm() / (count as f64) < min_agreement {
@@ -415,11 +473,7 @@ fn indexed_points(cloud: &PointCloud, frame: &SlidingPlane) -> Vec<IndexedPoint>
         .points()
         .iter()
         .enumerate()
-        .map(|(i, p)| IndexedPoint {
-            uv: frame.project(p),
-            height: frame.height(p),
-            normal_uv: normals.map(|n| frame.project_direction(&n[i])),
-        })
+        .map(|(i, p)| IndexedPoint::new(frame, p, normals.map(|n| &n[i])))
         .collect()
 }
 

@@ -36,7 +36,15 @@ pub(super) fn replan(
     let planned = planner.plan(&plan_task);
     match &planned {
         Ok(plan) => tracing::info!(pushes = plan.pushes.len(), points, search = plan.search.name(), "planned"),
-        Err(e) => tracing::info!(points, "no plan: {e}"),
+        Err(e) => {
+            tracing::info!(points, "no plan: {e}");
+            // The candidates one by one at `-vv` (the JSON of `inhand plan` carries them too).
+            if let Error::Infeasible(Infeasible::NoPlan(explanation)) = e {
+                for candidate in &explanation.candidates {
+                    tracing::debug!(rule = candidate.rejection.rule.name(), "rejected {:?}", candidate.motion);
+                }
+            }
+        }
     }
     match planned {
         Ok(plan) => Ok(Ok(plan)),
