@@ -49,7 +49,13 @@ impl SpatialGrid {
     }
 
     fn key_of(p: &Point3<f64>, cell_size: f64) -> CellKey {
-        let f = |c: f64| (c / cell_size).floor().clamp(i32::MIN as f64, i32::MAX as f64) as i32;
+        // ⌊c / cell⌋ saturated to i32 (NaN to 0) by a truncating cast, inline: `f64::floor` is a
+        // libm call on the baseline x86-64 target, and keys are a third of building a grid.
+        let f = |c: f64| {
+            let t = c / cell_size;
+            let truncated = t as i32;
+            if f64::from(truncated) > t { truncated.saturating_sub(1) } else { truncated }
+        };
         (f(p.x), f(p.y), f(p.z))
     }
 
@@ -217,6 +223,13 @@ mod tests {
         assert!(all.len() > 7, "the case has more points in range than asked for");
         for k in [0, 1, 2, 7, all.len() + 3] {
             assert_eq!(grid.k_nearest_within(&q, k, 0.02), all[..k.min(all.len())].to_vec(), "k = {k}");
+        }
+    }
+
+    #[test]
+    fn keys_are_floors_saturated_to_i32() {
+        for (c, key) in [(0.25, 2), (-0.25, -3), (-0.2, -2), (0.0, 0), (-0.0, 0), (1e30, i32::MAX), (-1e30, i32::MIN), (f64::NAN, 0)] {
+            assert_eq!(SpatialGrid::key_of(&Point3::new(c, 0.0, 0.0), 0.1).0, key, "{c}");
         }
     }
 
