@@ -166,8 +166,13 @@ pub(super) fn fill_holes(mut footprint: Vec<bool>, width: usize, height: usize) 
 /// Morphological closing (dilation, then erosion) of a boolean grid with a square of half-size
 /// `radius` cells, by running sums along rows and then columns.
 pub(super) fn close(cells: &[bool], width: usize, height: usize, radius: usize) -> Vec<bool> {
-    let dilated = square_filter(cells, width, height, radius, false);
-    square_filter(&dilated, width, height, radius, true)
+    square_filter(&dilate(cells, width, height, radius), width, height, radius, true)
+}
+
+/// Dilation of a boolean grid with a square of half-size `radius` cells: the cells within
+/// `radius` cells (in x and in y) of a set cell.
+pub(super) fn dilate(cells: &[bool], width: usize, height: usize, radius: usize) -> Vec<bool> {
+    square_filter(cells, width, height, radius, false)
 }
 
 /// `erode = false`: a cell is set when any cell of its square is; `erode = true`: when all are

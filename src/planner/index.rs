@@ -16,7 +16,7 @@
 //! would push: the outward in-plane normal and the height of the face (section III-E's "opposite
 //! surface" when the cloud has normals there, otherwise the visible border's line).
 
-use super::grid::{close, fill_holes, line_direction, CellGrid};
+use super::grid::{close, dilate, fill_holes, line_direction, CellGrid};
 use super::Coverage;
 use crate::cloud::PointCloud;
 use crate::geometry::SlidingPlane;
@@ -57,7 +57,7 @@ pub(super) struct BorderSurface {
 pub(super) struct IndexSettings {
     /// The cell size asked for, metres (coarsened for sparse clouds and huge extents).
     pub resolution: f64,
-    /// Empty space kept around the data, metres.
+    /// Empty space kept around the data, metres (at least [`RING_CELLS`] cells).
     pub margin: f64,
     /// Whether the cloud is the whole object or a partial view.
     pub coverage: Coverage,
@@ -68,10 +68,21 @@ pub(super) struct IndexSettings {
 }
 
 impl IndexSettings {
+    /// The margin with cells of side `cell`.
+    fn margin_for(&self, cell: f64) -> f64 {
+        self.margin.max(RING_CELLS * cell)
+    }
+
     pub(super) fn for_planner(config: &super::PlannerConfig, coverage: Coverage, space_observed: bool) -> Self {
         Self {
             resolution: config.grid_resolution,
-            margin: config.finger_length + 0.02,
+            // A whole model has nothing beyond its data: a ring of cells around it is enough. A
+            // partial view keeps the finger's reach and more around it, where the plane may be
+            // unseen (its cells memoise what the camera saw there).
+            margin: match coverage {
+                Coverage::Full => 0.0,
+                Coverage::Partial => config.finger_length + 0.02,
+            },
             coverage,
             // The finger hides a band of its width plus the robot filter's margins.
             // With the observed space known, only the thin unknown strip a depth edge leaves is
@@ -80,6 +91,10 @@ impl IndexSettings {
         }
     }
 }
+
+/// Empty cells kept around the data at least: the closing of a whole model (one cell) and the
+/// hole filling (from outside the footprint) see the same as on an unbounded grid.
+const RING_CELLS: f64 = 3.0;
 
 /// Upper bound on the number of cells of an index; coarser cells are used beyond it.
 const MAX_CELLS: usize = 4_000_000;
@@ -160,12 +175,12 @@ impl SliceIndex {
         let records: Vec<IndexedPoint> = indexed_points(cloud, &frame);
         let (lo, hi) = bounds(&records);
         let mut cell = cell;
-        while ((hi - lo).x / cell + 2.0 * settings.margin / cell) * ((hi - lo).y / cell + 2.0 * settings.margin / cell)
+        while ((hi - lo).x / cell + 2.0 * settings.margin_for(cell) / cell) * ((hi - lo).y / cell + 2.0 * settings.margin_for(cell) / cell)
             > MAX_CELLS as f64
         {
             cell *= 1.5;
         }
-        let grid = CellGrid::covering(lo, hi, cell, settings.margin, GROWTH_BLOCK);
+        let grid = CellGrid::covering(lo, hi, cell, settings.margin_for(cell), GROWTH_BLOCK);
         let mut index = Self {
             axis: *axis,
             axes,
@@ -231,7 +246,7 @@ impl SliceIndex {
         let added: Vec<IndexedPoint> = added.iter().map(to_record).collect();
         if !added.is_empty() {
             let (lo, hi) = bounds(&added);
-            if let Some(grown) = self.grid.grown_to(lo, hi, self.settings.margin, GROWTH_BLOCK) {
+            if let Some(grown) = self.grid.grown_to(lo, hi, self.settings.margin_for(self.grid.cell()), GROWTH_BLOCK) {
                 self.regrid(grown);
             }
         }
@@ -314,15 +329,14 @@ impl SliceIndex {
         let to_refresh: Vec<usize> = match changed {
             None => (0..self.grid.len()).collect(),
             Some(changed) => {
-                let mut seeds: Vec<usize> = changed.to_vec();
-                seeds.extend((0..footprint.len()).filter(|&c| footprint[c] != self.footprint[c]));
-                let reach = self.normal_radius + 2.0 * self.grid.cell();
-                let mut marked = vec![false; self.grid.len()];
-                for c in seeds {
-                    for near in self.grid.cells_near(self.grid.center(c), reach) {
-                        marked[near] = true;
-                    }
+                let mut seeds: Vec<bool> = footprint.iter().zip(&self.footprint).map(|(new, old)| new != old).collect();
+                for &c in changed {
+                    seeds[c] = true;
                 }
+                // Every cell within reach of a seed, and a few more: the square around the disc
+                // (recomputing a surface that did not change gives it again).
+                let reach = ((self.normal_radius / self.grid.cell()).ceil() as usize) + 3;
+                let marked = dilate(&seeds, width, height, reach);
                 (0..marked.len()).filter(|&c| marked[c]).collect()
             }
         };

@@ -157,7 +157,11 @@ impl<'a> Slice<'a> {
     }
 
     fn assumed(&self, c: usize) -> bool {
-        self.assumed_free.is_some_and(|(centre, radius)| (self.center(c) - centre).norm() <= radius)
+        self.assumed_at(&self.center(c))
+    }
+
+    fn assumed_at(&self, p: &Vector2<f64>) -> bool {
+        self.assumed_free.is_some_and(|(centre, radius)| (p - centre).norm() <= radius)
     }
 
     /// The object's footprint, or (with an observed space) space not seen free.
@@ -170,7 +174,7 @@ impl<'a> Slice<'a> {
     pub fn in_footprint(&self, p: &Vector2<f64>) -> bool {
         match self.cell_of(p) {
             Some(c) => self.footprint_cell(c),
-            None => self.space.is_some() && !self.observed_free(p),
+            None => self.assumed_at(p) || (self.space.is_some() && !self.observed_free(p)),
         }
     }
 
