@@ -13,6 +13,22 @@ use crate::record::Verdict;
 use crate::{Error, Infeasible, Result};
 use nalgebra::{Point3, Vector2};
 
+/// A plan the planner did not give: the verdict the loop ends with, and the planner's reason
+/// (for a `no_plan`, its explanation's summary: where the search ended and the rules that
+/// rejected the candidates there).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Refused {
+    pub(super) verdict: Verdict,
+    pub(super) why: String,
+}
+
+impl Refused {
+    /// The step's decision: the verdict, then why.
+    pub(super) fn decision(&self) -> String {
+        format!("{}: {}", self.verdict.as_str(), self.why)
+    }
+}
+
 /// Plans from the grasp `object_in_fingertip` to the task's goal with the session's planner
 /// (the loop's settings, [`loop_planner`]), the pushing arm's side, and its reach as the
 /// planner's admissibility predicate.
@@ -23,7 +39,7 @@ pub(super) fn replan(
     tolerance: Tolerance,
     reach: &ArmReach<'_>,
     pusher_side: Option<[f64; 3]>,
-) -> Result<std::result::Result<Plan, Verdict>> {
+) -> Result<std::result::Result<Plan, Refused>> {
     let (initial, goal_angle) = task.replan_grasps(object_in_fingertip)?;
     let plan_task = PlanTask {
         initial,
@@ -46,12 +62,13 @@ pub(super) fn replan(
             }
         }
     }
+    let refused = |verdict, why: String| Ok(Err(Refused { verdict, why }));
     match planned {
         Ok(plan) => Ok(Ok(plan)),
-        Err(Error::Infeasible(Infeasible::RegraspNeeded)) => Ok(Err(Verdict::RegraspNeeded)),
-        Err(Error::Infeasible(_)) => Ok(Err(Verdict::NoPlan)),
+        Err(Error::Infeasible(Infeasible::RegraspNeeded)) => refused(Verdict::RegraspNeeded, Infeasible::RegraspNeeded.to_string()),
+        Err(Error::Infeasible(infeasible)) => refused(Verdict::NoPlan, infeasible.to_string()),
         // A grasp estimate far from the model is the perception's problem, not the user's.
-        Err(Error::InvalidGrasp(_)) => Ok(Err(Verdict::ObjectLost)),
+        Err(Error::InvalidGrasp(why)) => refused(Verdict::ObjectLost, why),
         Err(e) => Err(e),
     }
 }

@@ -151,14 +151,17 @@ impl Session<'_> {
             let (plan, push_record) = loop {
                 let plan = match self.plan(&object_in_fingertip, &estimate.grasp, &avoid)? {
                     Ok(plan) => plan,
-                    Err(Verdict::NoPlan) if self.look_from_another_view(&estimate)? => continue 'cycle,
-                    Err(verdict) => {
-                        self.record(Some(&estimate), None, None, verdict.as_str())?;
-                        return Ok(verdict);
+                    Err(refused) if refused.verdict == Verdict::NoPlan && self.look_from_another_view(&estimate, &refused.why)? => {
+                        continue 'cycle;
+                    }
+                    Err(refused) => {
+                        self.record(Some(&estimate), None, None, &refused.decision())?;
+                        return Ok(refused.verdict);
                     }
                 };
                 let Some(first) = plan.pushes.first().map(|p| decide::closed_loop_step(self.config, p)) else {
-                    self.record(Some(&estimate), None, None, "no_plan")?;
+                    let why = "no_plan: the planner calls the estimate reached, the loop does not";
+                    self.record(Some(&estimate), None, None, why)?;
                     return Ok(Verdict::NoPlan);
                 };
                 let record = self.execute(&plan, 0, &first, &object_in_fingertip)?;
@@ -169,7 +172,8 @@ impl Session<'_> {
                 avoid.push(first.point.point_object);
             };
             if !push_record.executed {
-                self.record(Some(&estimate), Some(&plan), Some(push_record), "no_plan")?;
+                let why = format!("no_plan: the pushing arm reaches none of the {} push points planned in turn", avoid.len() + 1);
+                self.record(Some(&estimate), Some(&plan), Some(push_record), &why)?;
                 return Ok(Verdict::NoPlan);
             }
             self.record_with_avoided(Some(&estimate), Some(&plan), Some(push_record), "push", &avoid)?;
@@ -205,9 +209,9 @@ impl Session<'_> {
                 Some(current) => current,
                 None => match self.plan(&expected, &first_grasp, &avoid)? {
                     Ok(new_plan) => new_plan,
-                    Err(verdict) => {
-                        self.record(estimate.take().as_ref(), None, None, verdict.as_str())?;
-                        return Ok(verdict);
+                    Err(refused) => {
+                        self.record(estimate.take().as_ref(), None, None, &refused.decision())?;
+                        return Ok(refused.verdict);
                     }
                 },
             };
@@ -215,7 +219,8 @@ impl Session<'_> {
             let record = self.execute(&current, index, &push, &expected)?;
             if !record.executed {
                 if avoid.len() >= self.config.max_unreachable {
-                    self.record(estimate.take().as_ref(), (!plan_recorded).then_some(&current), Some(record), "no_plan")?;
+                    let why = format!("no_plan: the pushing arm reaches none of the {} push points planned in turn", avoid.len() + 1);
+                    self.record(estimate.take().as_ref(), (!plan_recorded).then_some(&current), Some(record), &why)?;
                     return Ok(Verdict::NoPlan);
                 }
                 // Unreachable: plan again from the expectation without that push point.
@@ -295,7 +300,7 @@ impl Session<'_> {
 
     /// Algorithm 3 from the grasp `object_in_fingertip` on the planning model, to the tolerances
     /// the loop stops at for `estimate` (the one the grasp comes from, or the open loop's first).
-    fn plan(&mut self, object_in_fingertip: &Pose, estimate: &GraspEstimate, avoid: &[Point3<f64>]) -> Result<std::result::Result<Plan, Verdict>> {
+    fn plan(&mut self, object_in_fingertip: &Pose, estimate: &GraspEstimate, avoid: &[Point3<f64>]) -> Result<std::result::Result<Plan, decide::Refused>> {
         self.plans += 1;
         let (joints, fingers) = self.joint_state();
         let side = decide::pusher_side_object(&self.model, self.robot_config, &joints, fingers, object_in_fingertip);
@@ -307,7 +312,7 @@ impl Session<'_> {
     /// Look before planning (perceived models only): turns the held object to the next view of
     /// [`decide::VIEW_TURNS`] through an absolute motion of eq. 5 (the grasp untouched), the
     /// step and the arms' motion recorded; `false` when no view is left.
-    fn look_from_another_view(&mut self, estimate: &Estimate) -> Result<bool> {
+    fn look_from_another_view(&mut self, estimate: &Estimate, why: &str) -> Result<bool> {
         let budget = self.config.max_view_turns.min(decide::VIEW_TURNS.len());
         if !matches!(self.config.planning_model, super::PlanningModel::Perceived) || self.view_turns >= budget {
             return Ok(false);
@@ -315,7 +320,7 @@ impl Session<'_> {
         // The schedule is relative to where the object was when planning stalled.
         let angle = decide::VIEW_TURNS[self.view_turns] - self.view_offset;
         let decision = format!(
-            "{} no plan on what has been seen; turning the object {angle:+.2} rad about the vertical for view {} of {budget}",
+            "{} no plan on what has been seen ({why}); turning the object {angle:+.2} rad about the vertical for view {} of {budget}",
             decide::LOOK_DECISION,
             self.view_turns + 1
         );

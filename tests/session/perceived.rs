@@ -63,3 +63,41 @@ fn the_known_model_baseline_plans_without_looking() {
     let recording = inhand::record::read_recording(&mcap).unwrap();
     assert!(recording.steps.iter().all(|s| !s.decision.starts_with("look:")));
 }
+
+/// A slide of the glue bottle whose push face lies between the grasping fingers, where no view
+/// sees it (a task `inhand eval` draws): the loop looks from every view, then ends `no_plan`,
+/// and every look and the verdict say which rules rejected which candidates.
+#[test]
+fn a_goal_no_view_makes_plannable_ends_no_plan_with_the_planners_reasons() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("glue_bottle_hidden_face.toml");
+    std::fs::write(
+        &scenario,
+        r#"name = "glue_bottle_hidden_face"
+[object]
+shape = "glue_bottle"
+[grasp]
+contact = [-0.049291657069530787, 0.002666412673460769, 0.021825234080086908]
+closing_axis = [0.0, 0.0, -1.0]
+angle = -2.864489883659724
+[goal]
+offset = [-0.029999876303105882, 0.012193162172395567]
+angle = -2.864489883659724
+"#,
+    )
+    .unwrap();
+    let mcap = dir.path().join("session.mcap");
+    let (code, stdout, stderr) =
+        inhand(&["run", "--scenario", scenario.to_str().unwrap(), "--seed", "0", "--mcap", mcap.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 2, "a clean negative verdict: {stdout}{stderr}");
+    assert_eq!(json(&stdout)["verdict"], "no_plan", "{stdout}");
+    let recording = inhand::record::read_recording(&mcap).unwrap();
+    let decisions: Vec<&str> = recording.steps.iter().map(|s| s.decision.as_str()).collect();
+    let looks: Vec<&&str> = decisions.iter().filter(|d| d.starts_with("look:")).collect();
+    assert_eq!(looks.len(), 3, "{decisions:?}");
+    let last = decisions.last().expect("steps");
+    assert!(last.starts_with("no_plan: "), "{decisions:?}");
+    for decision in looks.iter().map(|d| **d).chain([*last]) {
+        assert!(decision.contains("candidates rejected (") && decision.contains("no_border"), "{decision}");
+    }
+}
