@@ -38,7 +38,7 @@ pub use summary::{percentile, ModeStats, ObjectSummary, SlipSummary, Summary};
 pub use task_file::task_scenario_toml;
 pub use tasks::{draw_candidates, draw_tasks, task_planner, DrawnTasks, EvalTask, TaskKind, TaskRanges};
 
-use crate::planner::{Goal, GoalContact};
+use crate::planner::{Goal, GoalContact, Planner};
 use crate::scenario::{ObjectSource, Scenario};
 use crate::session::Task;
 use crate::sim::{ObjectModel, SimRobot};
@@ -118,7 +118,9 @@ pub fn prepare(config: &EvalConfig, pool: &rayon::ThreadPool) -> Result<Prepared
                 .par_iter()
                 .map(|(scenario, _)| {
                     let model = scenario.object.model()?.ok_or_else(|| Error::file(&scenario.path, "no surface to simulate"))?;
-                    draw_tasks(scenario, config.tasks, config.task_seed, &config.ranges, &|t| lab_holds(scenario, &model, t))
+                    draw_tasks(scenario, config.tasks, config.task_seed, &config.ranges, &mut |planner, t| {
+                        lab_plans(scenario, &model, planner, t)
+                    })
                 })
                 .collect()
         }),
@@ -222,8 +224,24 @@ fn scenario_files(folder: &Path) -> Result<Vec<PathBuf>> {
 /// Whether the simulated gripper can hold the scenario's object (`model`, loaded once) in the
 /// task's grasp: the object fits between the fingers.
 fn lab_holds(scenario: &Scenario, model: &ObjectModel, task: &EvalTask) -> bool {
+    lab_holding(scenario, model, task).is_ok()
+}
+
+/// Whether the simulated lab holds the object in the task's grasp and the loop's first plan
+/// there, with the pushing arm's reach at the lab's joint state, finds a plan on `planner` (the
+/// draw's [`task_planner`]): the tasks `inhand eval` keeps.
+pub fn lab_plans(scenario: &Scenario, model: &ObjectModel, planner: &mut Planner, task: &EvalTask) -> bool {
+    lab_holding(scenario, model, task)
+        .and_then(|(robot, task)| crate::session::plans_from(&robot, &scenario.robot, &task, planner))
+        .unwrap_or(false)
+}
+
+/// The simulated robot holding the object in the task's grasp, and the task as the loop takes it.
+fn lab_holding(scenario: &Scenario, model: &ObjectModel, task: &EvalTask) -> Result<(SimRobot, Task)> {
     let mut scenario = scenario.clone();
     scenario.grasp = task.grasp;
     scenario.goal = Goal { contact: GoalContact::Offset(task.goal_offset), angle: task.goal_angle };
-    Task::from_scenario(&scenario).and_then(|t| SimRobot::new(model.clone(), t.initial_object_in_fingertip, &scenario.robot, scenario.sim.clone())).is_ok()
+    let task = Task::from_scenario(&scenario)?;
+    let robot = SimRobot::new(model.clone(), task.initial_object_in_fingertip, &scenario.robot, scenario.sim.clone())?;
+    Ok((robot, task))
 }

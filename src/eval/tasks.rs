@@ -114,18 +114,18 @@ pub struct DrawnTasks {
 }
 
 /// Draws `count` reachable tasks for the scenario's object, deterministically from `seed`.
-/// `check_lab` is asked whether the simulated lab can hold the object in a candidate's grasp.
+/// `solvable` says whether a candidate is kept, given the draw's planner ([`task_planner`]): the
+/// simulated lab can hold the object in its grasp and the loop's first plan, with the pushing
+/// arm's reach there, finds a plan.
 pub fn draw_tasks(
     scenario: &Scenario,
     count: usize,
     seed: u64,
     ranges: &TaskRanges,
-    check_lab: &dyn Fn(&EvalTask) -> bool,
+    solvable: &mut dyn FnMut(&mut Planner, &EvalTask) -> bool,
 ) -> Result<DrawnTasks> {
     let mut planner = task_planner(scenario)?;
-    draw_candidates(scenario, count, seed, ranges, &mut |task| {
-        planner.plan(&task.plan_task()).is_ok() && check_lab(task)
-    })
+    draw_candidates(scenario, count, seed, ranges, &mut |task| solvable(&mut planner, task))
 }
 
 /// The planner a task draw plans with: the loop's settings ([`crate::session::loop_planner`]) on

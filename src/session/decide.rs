@@ -73,14 +73,35 @@ pub(super) fn replan(
     }
 }
 
+/// Whether the loop's first plan finds a plan on `planner`'s model for `task` with the robot
+/// `arms` in the state it holds the object in: from the task's grasp, with the pushing arm's
+/// reach at that joint state as the planner's admissibility predicate, the pushing arm's side,
+/// and the tolerances of an estimate at the uncertainty floors. (`inhand eval` draws only such
+/// tasks.)
+pub fn plans_from(arms: &dyn crate::control::DualArm, robot: &RobotConfig, task: &Task, planner: &mut Planner) -> Result<bool> {
+    use crate::control::Arm;
+    let model = DualArmModel::yumi();
+    let (joints, fingers) = (arms.joint_positions(), [arms.finger_position(Arm::Left), arms.finger_position(Arm::Right)]);
+    let grasp = &task.initial_object_in_fingertip;
+    let side = pusher_side_object(&model, robot, &joints, fingers, grasp);
+    let reach = ArmReach::new(&model, robot, &joints, fingers, &[]);
+    let tolerance = uncertain_tolerance(&SessionConfig::default(), task, 0.0, 0.0);
+    Ok(replan(task, planner, grasp, tolerance, &reach, side)?.is_ok())
+}
+
 /// The tolerances the loop stops at for an estimate: δ and r_Δ / 2 less `stop_margin_sigmas`
 /// times the larger of the estimate's uncertainty and its floor, in position and in angle. The
 /// planner plans to the same test, so that a plan ends where the loop will call the grasp
 /// reached (a plan to wider tolerances could be empty for a grasp the loop calls not reached).
 pub(super) fn stop_tolerance(config: &SessionConfig, task: &Task, grasp: &GraspEstimate) -> Tolerance {
+    uncertain_tolerance(config, task, grasp.position_sigma_m, grasp.angle_sigma_rad)
+}
+
+/// [`stop_tolerance`] for an estimate with these uncertainties (0 stands for the floors).
+pub(super) fn uncertain_tolerance(config: &SessionConfig, task: &Task, position_sigma_m: f64, angle_sigma_rad: f64) -> Tolerance {
     let sigmas = config.stop_margin_sigmas;
-    let position = grasp.position_sigma_m.max(config.min_position_uncertainty_m) * sigmas;
-    let angle = grasp.angle_sigma_rad.max(config.min_angle_uncertainty_rad) * sigmas;
+    let position = position_sigma_m.max(config.min_position_uncertainty_m) * sigmas;
+    let angle = angle_sigma_rad.max(config.min_angle_uncertainty_rad) * sigmas;
     task.tolerance_with_margin(position, angle)
 }
 

@@ -33,7 +33,7 @@ mod simulated;
 mod source;
 mod task;
 
-pub use decide::loop_planner;
+pub use decide::{loop_planner, plans_from};
 pub use estimator::{Estimate, GraspEstimator, Observation, PerceptionConfig, PlanOn, RobotView};
 pub use replay::{replay, ReplayReport, ReplayedStep};
 pub use reach::{ArmReach, AVOID_RADIUS};

@@ -1,14 +1,19 @@
 //! Random reachable tasks: on the object, plannable, of every kind, the same from the same seed.
 
 use crate::support::scenario;
-use inhand::eval::{draw_tasks, TaskKind, TaskRanges};
-use inhand::planner::{in_hand_path, Goal, GoalContact, PlanRequest};
+use inhand::eval::{draw_tasks, lab_plans, EvalTask, TaskKind, TaskRanges};
+use inhand::planner::{in_hand_path, Goal, GoalContact, PlanRequest, Planner};
+
+/// The draw's check without the lab: the planner solves the task.
+fn plans(planner: &mut Planner, task: &EvalTask) -> bool {
+    planner.plan(&task.plan_task()).is_ok()
+}
 
 #[test]
 fn drawn_tasks_are_plannable_varied_and_repeatable() {
     let plug_box = scenario("paper_plug_box");
     let ranges = TaskRanges::default();
-    let drawn = draw_tasks(&plug_box, 6, 7, &ranges, &|_| true).unwrap();
+    let drawn = draw_tasks(&plug_box, 6, 7, &ranges, &mut plans).unwrap();
     assert_eq!(drawn.tasks.len(), 6, "the plug box has room for six tasks ({} candidates)", drawn.candidates);
     let cloud = plug_box.object.cloud().unwrap();
     for task in &drawn.tasks {
@@ -31,16 +36,16 @@ fn drawn_tasks_are_plannable_varied_and_repeatable() {
     }
     let kinds: Vec<TaskKind> = drawn.tasks.iter().map(|t| t.kind).collect();
     assert!(kinds.contains(&TaskKind::Translation) && kinds.contains(&TaskKind::Rotation) && kinds.contains(&TaskKind::TranslationAndRotation));
-    let again = draw_tasks(&plug_box, 6, 7, &ranges, &|_| true).unwrap();
+    let again = draw_tasks(&plug_box, 6, 7, &ranges, &mut plans).unwrap();
     assert_eq!(again.tasks, drawn.tasks, "the same seed draws the same tasks");
-    let other = draw_tasks(&plug_box, 6, 8, &ranges, &|_| true).unwrap();
+    let other = draw_tasks(&plug_box, 6, 8, &ranges, &mut plans).unwrap();
     assert_ne!(other.tasks, drawn.tasks, "another seed draws other tasks");
 }
 
 #[test]
 fn a_lab_that_cannot_hold_the_object_leaves_no_task() {
     let plug_box = scenario("paper_plug_box");
-    let drawn = draw_tasks(&plug_box, 2, 0, &TaskRanges { attempts_per_task: 5, ..TaskRanges::default() }, &|_| false).unwrap();
+    let drawn = draw_tasks(&plug_box, 2, 0, &TaskRanges { attempts_per_task: 5, ..TaskRanges::default() }, &mut |_, _| false).unwrap();
     assert!(drawn.tasks.is_empty());
     assert_eq!(drawn.candidates, 10, "it gives up after the attempts allowed");
 }
@@ -48,8 +53,28 @@ fn a_lab_that_cannot_hold_the_object_leaves_no_task() {
 #[test]
 fn the_mustard_bottle_is_only_held_where_it_fits_between_the_fingers() {
     let bottle = scenario("ycb_mustard_bottle");
-    let drawn = draw_tasks(&bottle, 3, 0, &TaskRanges::default(), &|_| true).unwrap();
+    let drawn = draw_tasks(&bottle, 3, 0, &TaskRanges::default(), &mut plans).unwrap();
     assert!(!drawn.tasks.is_empty());
-    let narrow = draw_tasks(&bottle, 3, 0, &TaskRanges { max_grasp_width_m: 0.005, ..TaskRanges::default() }, &|_| true).unwrap();
+    let narrow = draw_tasks(&bottle, 3, 0, &TaskRanges { max_grasp_width_m: 0.005, ..TaskRanges::default() }, &mut plans).unwrap();
     assert!(narrow.tasks.is_empty(), "nowhere is the bottle 5 mm thick");
 }
+
+/// The evaluation keeps only tasks whose first plan the pushing arm's reach admits: drawn
+/// without the lab, some tasks of the paper's hammer (2 of the first 10) plan only with pushes
+/// the arm cannot reach from where the lab holds it, and the evaluation's draw keeps none.
+#[test]
+fn the_evaluation_draws_only_tasks_the_pushing_arm_can_reach() {
+    let hammer = scenario("paper_hammer");
+    let model = hammer.object.model().unwrap().expect("a shape");
+    let ranges = TaskRanges::default();
+    let unfiltered = draw_tasks(&hammer, 10, 0, &ranges, &mut plans).unwrap();
+    let mut planner = inhand::eval::task_planner(&hammer).unwrap();
+    let refused: Vec<&EvalTask> = unfiltered.tasks.iter().filter(|t| !lab_plans(&hammer, &model, &mut planner, t)).collect();
+    assert!(!refused.is_empty(), "every task of the unfiltered draw is reachable: the case tests nothing");
+    let drawn = draw_tasks(&hammer, 10, 0, &ranges, &mut |planner, t| lab_plans(&hammer, &model, planner, t)).unwrap();
+    assert!(!drawn.tasks.is_empty());
+    for task in &refused {
+        assert!(!drawn.tasks.iter().any(|t| t.grasp == task.grasp && t.goal_offset == task.goal_offset), "{task:?}");
+    }
+}
+
