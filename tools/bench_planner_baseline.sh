@@ -5,6 +5,9 @@
 # each benchmark's median with the ratio of the same-named benchmark of the base.
 #
 # Usage: tools/bench_planner_baseline.sh [BASE]   (CARGO_TARGET_DIR is shared by both builds)
+# "now" is this checkout's working tree as it is when its build starts: run the script from a
+# clean worktree of the commit to measure (git worktree add --detach DIR COMMIT) if you keep
+# editing meanwhile.
 set -euo pipefail
 base=${1:-157bc86}
 root=$(cd "$(dirname "$0")/.." && pwd)
