@@ -59,22 +59,24 @@ fn the_mustard_bottle_is_only_held_where_it_fits_between_the_fingers() {
     assert!(narrow.tasks.is_empty(), "nowhere is the bottle 5 mm thick");
 }
 
-/// The evaluation keeps only tasks whose first plan the pushing arm's reach admits: drawn
-/// without the lab, some tasks of the paper's hammer (2 of the first 10) plan only with pushes
-/// the arm cannot reach from where the lab holds it, and the evaluation's draw keeps none.
+/// The evaluation keeps only tasks whose first plan the pushing arm's reach admits: tasks the
+/// lab holds and reaches are refused, the same tasks, once every push's approach pose lies
+/// 0.8 m back from its push point (out of the YuMi's reach; the hold does not depend on it), and
+/// the draw then keeps none.
 #[test]
 fn the_evaluation_draws_only_tasks_the_pushing_arm_can_reach() {
-    let hammer = scenario("paper_hammer");
-    let model = hammer.object.model().unwrap().expect("a shape");
-    let ranges = TaskRanges::default();
-    let unfiltered = draw_tasks(&hammer, 10, 0, &ranges, &mut plans).unwrap();
-    let mut planner = inhand::eval::task_planner(&hammer).unwrap();
-    let refused: Vec<&EvalTask> = unfiltered.tasks.iter().filter(|t| !lab_plans(&hammer, &model, &mut planner, t)).collect();
-    assert!(!refused.is_empty(), "every task of the unfiltered draw is reachable: the case tests nothing");
-    let drawn = draw_tasks(&hammer, 10, 0, &ranges, &mut |planner, t| lab_plans(&hammer, &model, planner, t)).unwrap();
-    assert!(!drawn.tasks.is_empty());
-    for task in &refused {
-        assert!(!drawn.tasks.iter().any(|t| t.grasp == task.grasp && t.goal_offset == task.goal_offset), "{task:?}");
+    let plug_box = scenario("paper_plug_box");
+    let model = plug_box.object.model().unwrap().expect("a shape");
+    let ranges = TaskRanges { attempts_per_task: 10, ..TaskRanges::default() };
+    let drawn = draw_tasks(&plug_box, 3, 0, &ranges, &mut |planner, t| lab_plans(&plug_box, &model, planner, t)).unwrap();
+    assert_eq!(drawn.tasks.len(), 3, "the plug box's lab reaches three tasks");
+    let mut far = plug_box.clone();
+    far.robot.push.approach_distance = 0.8;
+    let mut planner = inhand::eval::task_planner(&far).unwrap();
+    for task in &drawn.tasks {
+        assert!(planner.plan(&task.plan_task()).is_ok(), "without the reach the task still plans");
+        assert!(!lab_plans(&far, &model, &mut planner, task), "approach poses 0.8 m away are out of reach: {task:?}");
     }
+    let none = draw_tasks(&far, 1, 0, &ranges, &mut |planner, t| lab_plans(&far, &model, planner, t)).unwrap();
+    assert!(none.tasks.is_empty(), "{:?}", none.tasks);
 }
-
