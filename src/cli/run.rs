@@ -2,7 +2,7 @@
 //! --spawn | --connect [URL]] [--mcap OUT.mcap] [--json]`: a closed-loop (or open-loop) session in simulation.
 
 use super::progress::Progress;
-use crate::record::{Recorders, SessionOutcome};
+use crate::record::{Recorders, SessionOutcome, Verdict};
 use crate::scenario::Scenario;
 use crate::session::{run_simulated, SimulatedRun};
 use crate::Result;
@@ -44,20 +44,28 @@ pub(super) fn run(args: &RunArgs, interrupted: std::sync::Arc<std::sync::atomic:
         interrupted: Some(interrupted),
     };
     let mut recorders = Recorders::none();
-    recorders.push(Box::new(Progress::new(args.json)));
+    let progress = Progress::new(args.json);
+    let last_decision = progress.last_decision();
+    recorders.push(Box::new(progress));
     super::recordings::add(&mut recorders, &args.rerun, args.mcap.as_deref())?;
     let outcome = run_simulated(&scenario, &run, &mut recorders)?;
-    report(&scenario.name, &outcome, args.json);
+    // A session that ends otherwise than reached says why: its last decision.
+    let why = (outcome.verdict != Verdict::Reached).then(|| last_decision.borrow().clone());
+    report(&scenario.name, &outcome, why.as_deref(), args.json);
     Ok(if outcome.success { 0 } else { 2 })
 }
 
-fn report(name: &str, outcome: &SessionOutcome, as_json: bool) {
+fn report(name: &str, outcome: &SessionOutcome, why: Option<&str>, as_json: bool) {
     let text = if as_json {
-        let value = outcome.to_json();
+        let mut value = outcome.to_json();
+        if let Some(why) = why {
+            value["why"] = why.into();
+        }
         format!("{value}\n")
     } else {
+        let why = why.map_or(String::new(), |why| format!("\n  why: {why}"));
         format!(
-            "{name}: {} after {} push(es), {} re-plan(s); true grasp {:.1} mm and {:.3} rad from the goal; estimate off by {:.1} mm and {:.3} rad\n",
+            "{name}: {} after {} push(es), {} re-plan(s); true grasp {:.1} mm and {:.3} rad from the goal; estimate off by {:.1} mm and {:.3} rad{why}\n",
             outcome.verdict.as_str(),
             outcome.pushes_executed,
             outcome.replans,

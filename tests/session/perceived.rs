@@ -90,9 +90,11 @@ angle = -2.864489883659724
     let (code, stdout, stderr) =
         inhand(&["run", "--scenario", scenario.to_str().unwrap(), "--seed", "0", "--mcap", mcap.to_str().unwrap(), "--json"]);
     assert_eq!(code, 2, "a clean negative verdict: {stdout}{stderr}");
-    assert_eq!(json(&stdout)["verdict"], "no_plan", "{stdout}");
+    let outcome = json(&stdout);
+    assert_eq!(outcome["verdict"], "no_plan", "{stdout}");
     let recording = inhand::record::read_recording(&mcap).unwrap();
     let decisions: Vec<&str> = recording.steps.iter().map(|s| s.decision.as_str()).collect();
+    assert_eq!(outcome["why"].as_str(), decisions.last().copied(), "`run --json` says why: {stdout}");
     let looks: Vec<&&str> = decisions.iter().filter(|d| d.starts_with("look:")).collect();
     assert_eq!(looks.len(), 3, "{decisions:?}");
     let last = decisions.last().expect("steps");
