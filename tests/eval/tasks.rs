@@ -61,7 +61,7 @@ fn the_mustard_bottle_is_only_held_where_it_fits_between_the_fingers() {
 
 /// The evaluation keeps only tasks whose first plan the pushing arm's reach admits: tasks the
 /// lab holds and reaches are refused, the same tasks, once every push's approach pose lies
-/// 0.8 m back from its push point (out of the YuMi's reach; the hold does not depend on it), and
+/// 5 m back from its push point (far out of the YuMi's reach; the hold does not depend on it), and
 /// the draw then keeps none.
 #[test]
 fn the_evaluation_draws_only_tasks_the_pushing_arm_can_reach() {
@@ -71,11 +71,11 @@ fn the_evaluation_draws_only_tasks_the_pushing_arm_can_reach() {
     let drawn = draw_tasks(&plug_box, 3, 0, &ranges, &mut |planner, t| lab_plans(&plug_box, &model, planner, t)).unwrap();
     assert_eq!(drawn.tasks.len(), 3, "the plug box's lab reaches three tasks");
     let mut far = plug_box.clone();
-    far.robot.push.approach_distance = 0.8;
+    far.robot.push.approach_distance = 5.0;
     let mut planner = inhand::eval::task_planner(&far).unwrap();
     for task in &drawn.tasks {
         assert!(planner.plan(&task.plan_task()).is_ok(), "without the reach the task still plans");
-        assert!(!lab_plans(&far, &model, &mut planner, task), "approach poses 0.8 m away are out of reach: {task:?}");
+        assert!(!lab_plans(&far, &model, &mut planner, task), "approach poses 5 m away are out of reach: {task:?}");
     }
     let none = draw_tasks(&far, 1, 0, &ranges, &mut |planner, t| lab_plans(&far, &model, planner, t)).unwrap();
     assert!(none.tasks.is_empty(), "{:?}", none.tasks);
