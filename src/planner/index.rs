@@ -16,6 +16,7 @@
 //! would push: the outward in-plane normal and the height of the face (section III-E's "opposite
 //! surface" when the cloud has normals there, otherwise the visible border's line).
 
+use super::cell_normals::CellNormals;
 use super::grid::{close, dilate, fill_holes, line_direction, CellGrid};
 use super::Coverage;
 use crate::cloud::PointCloud;
@@ -116,33 +117,6 @@ enum FaceFit {
     Disagree,
     /// One face: mean unit normal (not yet oriented) and mean canonical height.
     Face { normal: Vector2<f64>, height: f64 },
-}
-
-/// The in-plane normals of one cell's points, summed for [`SliceIndex::face_normal`]: the unit
-/// in-plane normals of the points whose normal lies near the plane (projection ≥ 0.7), their
-/// heights and their count.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct CellNormals {
-    sum: Vector2<f64>,
-    height: f64,
-    count: usize,
-}
-
-impl CellNormals {
-    /// Adds a point's normal, when it lies near the plane.
-    fn add(&mut self, point: &IndexedPoint) {
-        if let Some(normal) = point.side_normal {
-            self.sum += normal;
-            self.height += point.height;
-            self.count += 1;
-        }
-    }
-
-    fn merge(&mut self, other: &CellNormals) {
-        self.sum += other.sum;
-        self.height += other.height;
-        self.count += other.count;
-    }
 }
 
 /// Grids are extended in blocks of this many cells, so that small growth does not reallocate.

@@ -22,6 +22,7 @@
 //! gripper (−d for a translation along d).
 
 mod admissible;
+mod cell_normals;
 mod config;
 mod context;
 mod explain;
