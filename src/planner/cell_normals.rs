@@ -17,6 +17,15 @@ pub(super) struct CellNormals {
 }
 
 impl CellNormals {
+    /// The sums over `points`.
+    pub(super) fn of(points: &[IndexedPoint]) -> Self {
+        let mut sums = Self::default();
+        for point in points {
+            sums.add(point);
+        }
+        sums
+    }
+
     /// Adds a point's normal, when it lies near the plane.
     pub(super) fn add(&mut self, point: &IndexedPoint) {
         if let Some(normal) = point.side_normal {

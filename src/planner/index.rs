@@ -279,10 +279,7 @@ impl SliceIndex {
                     .then(na[1].total_cmp(&nb[1]))
             });
             self.min_height[c] = list.first().map_or(f64::INFINITY, |p| p.height);
-            self.normals[c] = list.iter().fold(CellNormals::default(), |mut sum, p| {
-                sum.add(p);
-                sum
-            });
+            self.normals[c] = CellNormals::of(list);
             self.has_data[c] = !list.is_empty();
         }
     }

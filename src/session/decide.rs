@@ -29,24 +29,35 @@ impl Refused {
     }
 }
 
+/// The robot a plan is made for: its model and configuration, its joint state, and the push
+/// points to avoid. The pushing arm's reach and side come from it.
+pub(super) struct ArmState<'a> {
+    pub(super) model: &'a DualArmModel,
+    pub(super) robot: &'a RobotConfig,
+    pub(super) joints: JointVector,
+    pub(super) fingers: [f64; 2],
+    pub(super) avoid: &'a [Point3<f64>],
+}
+
 /// Plans from the grasp `object_in_fingertip` to the task's goal with the session's planner
-/// (the loop's settings, [`loop_planner`]), the pushing arm's side, and its reach as the
-/// planner's admissibility predicate.
+/// (the loop's settings, [`loop_planner`]), the pushing arm's side, and its reach from `arms`'
+/// joint state as the planner's admissibility predicate.
 pub(super) fn replan(
     task: &Task,
     planner: &mut Planner,
     object_in_fingertip: &Pose,
     tolerance: Tolerance,
-    reach: &ArmReach<'_>,
-    pusher_side: Option<[f64; 3]>,
+    arms: &ArmState<'_>,
 ) -> Result<std::result::Result<Plan, Refused>> {
+    let pusher_side = pusher_side_object(arms.model, arms.robot, &arms.joints, arms.fingers, object_in_fingertip);
+    let reach = ArmReach::new(arms.model, arms.robot, &arms.joints, arms.fingers, arms.avoid);
     let (initial, goal_angle) = task.replan_grasps(object_in_fingertip)?;
     let plan_task = PlanTask {
         initial,
         goal: Goal { contact: GoalContact::Contact(task.goal_contact_object), angle: goal_angle },
         tolerance: Some(tolerance),
         pusher_side,
-        admissibility: Some(reach),
+        admissibility: Some(&reach),
     };
     let points = planner.cloud().len();
     let planned = planner.plan(&plan_task);
@@ -81,12 +92,16 @@ pub(super) fn replan(
 pub fn plans_from(arms: &dyn crate::control::DualArm, robot: &RobotConfig, task: &Task, planner: &mut Planner) -> Result<bool> {
     use crate::control::Arm;
     let model = DualArmModel::yumi();
-    let (joints, fingers) = (arms.joint_positions(), [arms.finger_position(Arm::Left), arms.finger_position(Arm::Right)]);
-    let grasp = &task.initial_object_in_fingertip;
-    let side = pusher_side_object(&model, robot, &joints, fingers, grasp);
-    let reach = ArmReach::new(&model, robot, &joints, fingers, &[]);
+    let fingers = [arms.finger_position(Arm::Left), arms.finger_position(Arm::Right)];
+    let state = ArmState { model: &model, robot, joints: arms.joint_positions(), fingers, avoid: &[] };
     let tolerance = uncertain_tolerance(&SessionConfig::default(), task, 0.0, 0.0);
-    Ok(replan(task, planner, grasp, tolerance, &reach, side)?.is_ok())
+    Ok(replan(task, planner, &task.initial_object_in_fingertip, tolerance, &state)?.is_ok())
+}
+
+/// The decision of a `no_plan` after the pushing arm reached none of the `tried` push points
+/// planned one after the other (each re-plan avoiding the ones before).
+pub(super) fn unreachable_decision(tried: usize) -> String {
+    format!("no_plan: the pushing arm reaches none of the {tried} push points planned in turn")
 }
 
 /// The tolerances the loop stops at for an estimate: δ and r_Δ / 2 less `stop_margin_sigmas`
@@ -135,7 +150,7 @@ fn arm_index(arm: crate::control::Arm) -> usize {
 
 /// The direction from the object towards the pushing arm's shoulder, object frame: push points
 /// facing it are easier to reach (section III-E).
-pub(super) fn pusher_side_object(
+fn pusher_side_object(
     model: &DualArmModel,
     robot: &RobotConfig,
     joints: &JointVector,

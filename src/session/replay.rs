@@ -8,7 +8,6 @@ use super::estimator::{GraspEstimator, Observation, RobotView};
 use super::robot_bodies::gripper_bodies;
 use super::task::Task;
 use super::planning::LoopPlanning;
-use super::reach::ArmReach;
 use super::{PlanningModel, SessionConfig};
 use crate::control::{DualArmModel, JointVector};
 use crate::geometry::wrap_angle;
@@ -102,10 +101,9 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
             }
             if let Some(recorded_plan) = &record.plan {
                 let avoid: Vec<Point3<f64>> = record.avoided.iter().map(|p| Point3::from(*p)).collect();
-                let side = decide::pusher_side_object(&model, robot, &joints, fingers, &object_in_fingertip);
-                let reach = ArmReach::new(&model, robot, &joints, fingers, &avoid);
+                let arms = decide::ArmState { model: &model, robot, joints, fingers, avoid: &avoid };
                 let tolerance = decide::stop_tolerance(&config, &task, &estimate.grasp);
-                if let Ok(plan) = decide::replan(&task, planning.planner()?, &object_in_fingertip, tolerance, &reach, side)? {
+                if let Ok(plan) = decide::replan(&task, planning.planner()?, &object_in_fingertip, tolerance, &arms)? {
                     replayed.pushes_planned = plan.pushes.len();
                     replayed.plan_matches = plan.pushes.len() == recorded_plan.pushes.len();
                     if record.push.as_ref().is_some_and(|p| p.executed) && !plan.pushes.is_empty() {

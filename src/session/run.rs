@@ -9,7 +9,6 @@ use super::decide;
 use super::recorded_arms::{robot_state, RecordedArms};
 use super::task::{predicted_object_in_fingertip, Task};
 use super::planning::LoopPlanning;
-use super::reach::ArmReach;
 use super::SessionConfig;
 use crate::control::{
     execute_push, turn_held_object, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
@@ -172,7 +171,7 @@ impl Session<'_> {
                 avoid.push(first.point.point_object);
             };
             if !push_record.executed {
-                let why = format!("no_plan: the pushing arm reaches none of the {} push points planned in turn", avoid.len() + 1);
+                let why = decide::unreachable_decision(avoid.len() + 1);
                 self.record(Some(&estimate), Some(&plan), Some(push_record), &why)?;
                 return Ok(Verdict::NoPlan);
             }
@@ -219,7 +218,7 @@ impl Session<'_> {
             let record = self.execute(&current, index, &push, &expected)?;
             if !record.executed {
                 if avoid.len() >= self.config.max_unreachable {
-                    let why = format!("no_plan: the pushing arm reaches none of the {} push points planned in turn", avoid.len() + 1);
+                    let why = decide::unreachable_decision(avoid.len() + 1);
                     self.record(estimate.take().as_ref(), (!plan_recorded).then_some(&current), Some(record), &why)?;
                     return Ok(Verdict::NoPlan);
                 }
@@ -303,10 +302,9 @@ impl Session<'_> {
     fn plan(&mut self, object_in_fingertip: &Pose, estimate: &GraspEstimate, avoid: &[Point3<f64>]) -> Result<std::result::Result<Plan, decide::Refused>> {
         self.plans += 1;
         let (joints, fingers) = self.joint_state();
-        let side = decide::pusher_side_object(&self.model, self.robot_config, &joints, fingers, object_in_fingertip);
-        let reach = ArmReach::new(&self.model, self.robot_config, &joints, fingers, avoid);
+        let arms = decide::ArmState { model: &self.model, robot: self.robot_config, joints, fingers, avoid };
         let tolerance = decide::stop_tolerance(self.config, self.task, estimate);
-        decide::replan(self.task, self.planning.planner()?, object_in_fingertip, tolerance, &reach, side)
+        decide::replan(self.task, self.planning.planner()?, object_in_fingertip, tolerance, &arms)
     }
 
     /// Look before planning (perceived models only): turns the held object to the next view of
