@@ -18,7 +18,7 @@ use inhand::parry3d::bounding_volume::Aabb;
 use inhand::parry3d::partitioning::{Bvh, BvhBuildStrategy};
 use inhand::parry3d::query::{PointProjection, PointQuery, Ray, RayCast};
 use inhand::perception::{
-    CameraIntrinsics, DepthFilter, DepthFrame, FusedModel, FusionConfig, IcpConfig, IcpTarget, IcpTargetConfig,
+    CameraIntrinsics, DepthFilter, DepthFrame, FusedModel, FusionConfig, IcpConfig, IcpMotion, IcpTarget, RelocaliseConfig, relocalise, IcpTargetConfig,
     VoxelIndex, back_project, estimate_view_normals, filter_depth, register,
 };
 use inhand::sim::{ObjectModel, ProceduralShape};
@@ -86,7 +86,7 @@ fn bench_peer_export(c: &mut Criterion) {
     let config = IcpConfig::default();
     for threads in [1usize, 2] {
         let Some(pool) = pool(threads) else { continue };
-        let run = || register(&scene.source, &target, &Pose::identity(), &config);
+        let run = || register(&scene.source, &target, &Pose::identity(), IcpMotion::Free, &config);
         if let Ok(result) = pool.install(run) {
             let (rot, trans) = pose_error(&result.target_from_source, &scene.truth_target_from_source);
             println!(
@@ -101,7 +101,7 @@ fn bench_peer_export(c: &mut Criterion) {
             );
         }
         c.bench_function(&format!("icp_peer_export/{n}/threads_{threads}"), |b| {
-            b.iter(|| pool.install(|| black_box(register(&scene.source, &target, &Pose::identity(), &config))))
+            b.iter(|| pool.install(|| black_box(register(&scene.source, &target, &Pose::identity(), IcpMotion::Free, &config))))
         });
     }
 }
@@ -163,7 +163,7 @@ fn bench_own(c: &mut Criterion) {
         * UnitQuaternion::from_scaled_axis(Vector3::new(1.0, 2.0, 3.0).normalize() * 5f64.to_radians())
         * scene.object_from_camera;
     let config = IcpConfig::default();
-    if let Ok(result) = register(&scene.view, &target, &guess, &config) {
+    if let Ok(result) = register(&scene.view, &target, &guess, IcpMotion::Free, &config) {
         let (rot, trans) = pose_error(&result.target_from_source, &scene.object_from_camera);
         println!(
             "RESULT own_hammer_view src={} status={:?} rot_err_deg={rot:.4} trans_err_mm={trans:.3}",
@@ -172,8 +172,35 @@ fn bench_own(c: &mut Criterion) {
         );
     }
     c.bench_function("icp/own_hammer_view_vs_50k/threads_1", |b| {
-        b.iter(|| pool.install(|| black_box(register(&scene.view, &target, &guess, &config))))
+        b.iter(|| pool.install(|| black_box(register(&scene.view, &target, &guess, IcpMotion::Free, &config))))
     });
+
+    // The session's registration (issue 15): on the grasp's freedoms, of a view with normals
+    // facing the camera (matches facing apart are rejected), from a guess 1 cm and 5° off in the
+    // sliding plane (object z); and the search of that plane after a 5 cm jump.
+    let normal = Vector3::z();
+    let centre = scene.object_from_camera * Point3::from(scene.view.points().iter().map(|p| p.coords).sum::<Vector3<f64>>() / scene.view.len() as f64);
+    let in_plane = |x: f64, y: f64, turn: f64| {
+        Translation3::from(centre.coords + Vector3::new(x, y, 0.0))
+            * UnitQuaternion::from_scaled_axis(normal * turn)
+            * Translation3::from(-centre.coords)
+    };
+    let view_normals = estimate_view_normals(&scene.view, 0.006, Point3::origin());
+    if let Ok(view) = scene.view.clone().with_normals(view_normals) {
+        let planar = IcpMotion::Planar { normal };
+        let guess = in_plane(0.007, -0.007, 5f64.to_radians()) * scene.object_from_camera;
+        c.bench_function("icp/own_hammer_view_vs_50k_planar/threads_1", |b| {
+            b.iter(|| pool.install(|| black_box(register(&view, &target, &guess, planar, &config))))
+        });
+        let jumped = in_plane(0.05, 0.0, 0.0).inverse() * scene.object_from_camera;
+        c.bench_function("icp/relocalise_5cm_jump/threads_1", |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    black_box(relocalise(&view, &target, &jumped, (&normal, &centre), &config, &RelocaliseConfig::default()))
+                })
+            })
+        });
+    }
 
     // Nearest neighbour within 6 mm of every view point (aligned): dense index vs hashed grid.
     let queries: Vec<Point3<f64>> = scene.view.points().iter().map(|p| scene.object_from_camera * p).collect();

@@ -3,7 +3,9 @@
 //!
 //! Each iteration finds, for every source point moved by the current estimate, the nearest model
 //! point within the correspondence distance ([`VoxelIndex`]), and takes one Gauss-Newton step on
-//! Σ ρ(nᵀ(T·p − q)) with the Geman-McClure kernel ρ. It runs coarse to fine: a few cheap
+//! Σ ρ(nᵀ(T·p − q)) with the Geman-McClure kernel ρ, restricted to the motions the caller allows
+//! ([`IcpMotion`]: free, or the grasp's planar slide and turn). A match whose normals face apart
+//! is rejected. It runs coarse to fine: a few cheap
 //! iterations on a voxel-downsampled source against a downsampled model with the full
 //! correspondence distance pull the estimate in from the controller's guess, then iterations on
 //! the full source with a tight distance converge it. The normal equations are summed over fixed
@@ -12,9 +14,11 @@
 //!
 //! The result says plainly when it must not be trusted ([`IcpStatus`]): too few correspondences,
 //! a degenerate geometry (a plane, a cylinder sliding along its axis: the smallest eigenvalue of the
-//! 6×6 normal matrix, rotations scaled by the cloud's radius, is tiny relative to the largest), or
-//! no convergence within the iteration budget.
+//! normal matrix of the allowed motions, rotations scaled by the cloud's radius, is tiny relative
+//! to the largest), or no convergence within the iteration budget; and it says how uncertain the
+//! estimate is (`IcpResult::covariance`, from the Gauss-Newton Hessian).
 
+use super::icp_system::{IcpMotion, ReducedSystem, SUM_COUNT, SUM_R2, SUM_W, SUM_WR2, Sums};
 use super::voxel_index::VoxelIndex;
 use crate::cloud::{PointCloud, estimate_normals, voxel_downsample};
 use crate::geometry::Pose;
@@ -58,11 +62,15 @@ impl Default for IcpTargetConfig {
 pub struct IcpTarget {
     fine: VoxelIndex,
     coarse: VoxelIndex,
+    /// Whether the model's normals point out of the surface (given with the model, as a fused
+    /// model's do), so that a match can be tested for facing the same way.
+    oriented: bool,
 }
 
 impl IcpTarget {
     /// Indexes the model (object frame). Normals are estimated when the cloud has none.
     pub fn new(model: &PointCloud, config: &IcpTargetConfig) -> Result<Self> {
+        let oriented = model.normals().is_some();
         let model = match model.normals() {
             Some(_) => model.clone(),
             None => {
@@ -77,7 +85,17 @@ impl IcpTarget {
         let down = voxel_downsample(&model, config.coarse_voxel_m);
         let down_normals = down.normals().ok_or_else(|| Error::InvalidCloud("model has no normals".into()))?;
         let coarse = VoxelIndex::new(down.points(), down_normals, 3.0 * config.coarse_voxel_m)?;
-        Ok(Self { fine, coarse })
+        Ok(Self { fine, coarse, oriented })
+    }
+
+    /// The downsampled model of the coarse stage.
+    pub(super) fn coarse_index(&self) -> &VoxelIndex {
+        &self.coarse
+    }
+
+    /// Whether the model's normals are oriented (see [`IcpConfig::max_normal_angle_deg`]).
+    pub(super) fn has_oriented_normals(&self) -> bool {
+        self.oriented
     }
 
     /// Number of model points.
@@ -116,6 +134,13 @@ pub struct IcpConfig {
     pub min_inliers: usize,
     /// Conditioning (λmin / λmax of the scaled normal matrix) below this: [`IcpStatus::Degenerate`].
     pub min_conditioning: f64,
+    /// A match whose normals (the source's, when it has them, and the target's, when they are
+    /// oriented) differ by more than this is rejected, degrees: a thin blade's point must not
+    /// match its back face.
+    pub max_normal_angle_deg: f64,
+    /// Source points closer than this share their errors (neighbouring depth pixels, one voxel
+    /// of the fused model) and count as one sample in the covariance, metres.
+    pub correlation_length_m: f64,
 }
 
 impl Default for IcpConfig {
@@ -132,6 +157,8 @@ impl Default for IcpConfig {
             min_inlier_ratio: 0.3,
             min_inliers: 30,
             min_conditioning: 2e-3,
+            max_normal_angle_deg: 60.0,
+            correlation_length_m: 0.005,
         }
     }
 }
@@ -145,6 +172,8 @@ impl IcpConfig {
             self.kernel_scale_m,
             self.rotation_epsilon_rad,
             self.translation_epsilon_m,
+            self.max_normal_angle_deg,
+            self.correlation_length_m,
         ];
         if positive.iter().any(|v| !(v.is_finite() && *v > 0.0))
             || !(self.fine_source_voxel_m.is_finite() && self.fine_source_voxel_m >= 0.0)
@@ -186,21 +215,28 @@ pub struct IcpResult {
     pub inlier_ratio: f64,
     /// Root mean square point-to-plane residual of the inliers, metres.
     pub rmse: f64,
-    /// λmin / λmax of the final 6×6 normal matrix with rotations scaled by `span_m` (0 = degenerate).
+    /// λmin / λmax of the final normal matrix reduced to the registration's freedoms, rotations
+    /// scaled by `span_m` (0 = degenerate).
     pub conditioning: f64,
     /// RMS distance of the source points from their centroid, metres (the lever arm of rotations).
     pub span_m: f64,
+    /// The moved source's centroid, target frame: the centre of the rotations of `covariance`.
+    pub centroid: Point3<f64>,
+    /// Covariance of the error of `target_from_source` as a small motion (ω, t) of the target
+    /// frame, rotation ω about `centroid` (rad², m²; zero outside the freedoms): the residual
+    /// variance times the inverse Gauss-Newton Hessian, inflated for correlated samples
+    /// ([`IcpConfig::correlation_length_m`]). `None` when a freedom is unconstrained.
+    pub covariance: Option<Matrix6<f64>>,
 }
 
-/// Sums of one chunk: H's upper triangle (21), g (6), Σ r² (unweighted), inlier count.
-type Sums = [f64; 29];
-
 /// Registers `source` to `target` starting from `initial_target_from_source` (the controller's
-/// expected motion). Errors only on an unusable configuration; bad geometry is a status.
+/// expected motion), finding only the motions `motion` allows. Errors only on an unusable
+/// configuration; bad geometry is a status.
 pub fn register(
     source: &PointCloud,
     target: &IcpTarget,
     initial_target_from_source: &Pose,
+    motion: IcpMotion,
     config: &IcpConfig,
 ) -> Result<IcpResult> {
     config.validate()?;
@@ -210,19 +246,36 @@ pub fn register(
     } else {
         Cow::Borrowed(source)
     };
+    let basis = motion.basis();
+    let min_normal_cosine = if target.oriented { config.max_normal_angle_deg.to_radians().cos() } else { -1.0 };
     let mut pose = *initial_target_from_source;
-    let coarse =
-        Stage { index: &target.coarse, radius: config.max_correspondence_m, kernel: 3.0 * config.kernel_scale_m };
-    let (_, coarse_iterations, _) = coarse.run(coarse_source.points(), &mut pose, config);
-    let fine = Stage { index: &target.fine, radius: config.fine_correspondence_m, kernel: config.kernel_scale_m };
-    let (sums, fine_iterations, converged) = fine.run(fine_source.points(), &mut pose, config);
+    let coarse = Stage {
+        index: &target.coarse,
+        radius: config.max_correspondence_m,
+        kernel: 3.0 * config.kernel_scale_m,
+        basis: &basis,
+        min_normal_cosine,
+    };
+    let (_, coarse_iterations, _) = coarse.run(&coarse_source, &mut pose, config);
+    let fine = Stage {
+        index: &target.fine,
+        radius: config.fine_correspondence_m,
+        kernel: config.kernel_scale_m,
+        basis: &basis,
+        min_normal_cosine,
+    };
+    let (linearised, fine_iterations, converged) = fine.run(&fine_source, &mut pose, config);
 
+    let Linearised { sums, centroid, span, matches } = linearised;
     let points = fine_source.points();
-    let inliers = sums[28] as usize;
+    let inliers = sums[SUM_COUNT] as usize;
     let inlier_ratio = inliers as f64 / points.len() as f64;
-    let rmse = if inliers > 0 { (sums[27] / inliers as f64).sqrt() } else { 0.0 };
-    let span_m = span_of(points, &pose, &centroid_of(points, &pose));
-    let conditioning = conditioning_of(&sums, span_m);
+    let rmse = if inliers > 0 { (sums[SUM_R2] / inliers as f64).sqrt() } else { 0.0 };
+    let system = ReducedSystem::new(&sums, &basis, span);
+    let conditioning = system.conditioning();
+    let variance = sums[SUM_WR2] / (sums[SUM_W] - basis.len() as f64).max(1.0);
+    let inflation = inliers as f64 / independent_samples(points, &matches, &pose, config.correlation_length_m).max(1) as f64;
+    let covariance = system.covariance(variance, inflation.max(1.0));
     let status = if inliers < config.min_inliers || inlier_ratio < config.min_inlier_ratio {
         IcpStatus::InsufficientOverlap
     } else if conditioning < config.min_conditioning {
@@ -241,27 +294,58 @@ pub fn register(
         inlier_ratio,
         rmse,
         conditioning,
-        span_m,
+        span_m: span,
+        centroid,
+        covariance,
     })
 }
 
-/// One coarse-to-fine stage: an index, a correspondence distance and a kernel scale.
+/// The number of cells of side `correlation_length_m` the matched source points (moved by
+/// `pose`) occupy: neighbouring depth pixels share their errors (the sensor's and the fused
+/// model's), so they count as one sample per cell.
+fn independent_samples(points: &[Point3<f64>], matches: &[u32], pose: &Pose, correlation_length_m: f64) -> usize {
+    let cells: std::collections::HashSet<[i64; 3], foldhash::fast::FixedState> = points
+        .iter()
+        .zip(matches)
+        .filter(|(_, m)| **m != u32::MAX)
+        .map(|(p, _)| {
+            let moved = pose * p;
+            [0, 1, 2].map(|a| (moved[a] / correlation_length_m).floor() as i64)
+        })
+        .collect();
+    cells.len()
+}
+
+/// One coarse-to-fine stage: an index, a correspondence distance, a kernel scale, the freedoms
+/// and the normal compatibility a match needs.
 struct Stage<'a> {
     index: &'a VoxelIndex,
     radius: f64,
     kernel: f64,
+    basis: &'a [Vector6<f64>],
+    /// A match whose normals (source moved, target) have a smaller cosine is rejected.
+    min_normal_cosine: f64,
+}
+
+/// One linearisation at a pose: its sums, the moved source's centroid and span, and each source
+/// point's match (`u32::MAX` for none).
+struct Linearised {
+    sums: Sums,
+    centroid: Point3<f64>,
+    span: f64,
+    matches: Vec<u32>,
 }
 
 impl Stage<'_> {
-    /// Iterates to convergence; returns the sums of the last linearisation (at the final pose),
-    /// the iterations and whether the steps became small.
-    fn run(&self, points: &[Point3<f64>], pose: &mut Pose, config: &IcpConfig) -> (Sums, usize, bool) {
-        let mut matches = vec![u32::MAX; points.len()];
+    /// Iterates to convergence; returns the last linearisation (at the final pose), the
+    /// iterations and whether the steps became small.
+    fn run(&self, source: &PointCloud, pose: &mut Pose, config: &IcpConfig) -> (Linearised, usize, bool) {
+        let mut matches = vec![u32::MAX; source.len()];
         for iteration in 1..=config.max_iterations {
-            let centroid = centroid_of(points, pose);
-            let sums = self.linearise(points, pose, &centroid, &mut matches);
-            let Some(step) = solve(&sums, span_of(points, pose, &centroid)) else {
-                return (sums, iteration, false);
+            let (centroid, span) = centroid_and_span(source.points(), pose);
+            let sums = self.linearise(source, pose, &centroid, &mut matches);
+            let Some(step) = ReducedSystem::new(&sums, self.basis, span).step() else {
+                return (Linearised { sums, centroid, span, matches }, iteration, false);
             };
             let rotation = Vector3::new(step[0], step[1], step[2]);
             let translation = Vector3::new(step[3], step[4], step[5]);
@@ -271,31 +355,42 @@ impl Stage<'_> {
             *pose = increment * *pose;
             // The last sums are kept: a step this small changes them negligibly.
             if rotation.norm() < config.rotation_epsilon_rad && translation.norm() < config.translation_epsilon_m {
-                return (sums, iteration, true);
+                return (Linearised { sums, centroid, span, matches }, iteration, true);
             }
         }
-        let centroid = centroid_of(points, pose);
-        (self.linearise(points, pose, &centroid, &mut matches), config.max_iterations, false)
+        let (centroid, span) = centroid_and_span(source.points(), pose);
+        let sums = self.linearise(source, pose, &centroid, &mut matches);
+        (Linearised { sums, centroid, span, matches }, config.max_iterations, false)
     }
 
     /// The normal equations of the point-to-plane residuals at `pose`, rotations about `centroid`.
     /// `matches` holds each point's previous match (warm start of the search) and is updated.
-    fn linearise(&self, points: &[Point3<f64>], pose: &Pose, centroid: &Point3<f64>, matches: &mut [u32]) -> Sums {
+    fn linearise(&self, source: &PointCloud, pose: &Pose, centroid: &Point3<f64>, matches: &mut [u32]) -> Sums {
         let sigma2 = self.kernel * self.kernel;
-        let partials: Vec<Sums> = points
+        let source_normals = source.normals().filter(|_| self.min_normal_cosine > -1.0);
+        let partials: Vec<Sums> = source
+            .points()
             .par_chunks(CHUNK)
             .zip(matches.par_chunks_mut(CHUNK))
-            .map(|(chunk, chunk_matches)| {
-                let mut s = [0.0; 29];
-                for (p, previous) in chunk.iter().zip(chunk_matches.iter_mut()) {
+            .enumerate()
+            .map(|(chunk_index, (chunk, chunk_matches))| {
+                let mut s = [0.0; 31];
+                for (offset, (p, previous)) in chunk.iter().zip(chunk_matches.iter_mut()).enumerate() {
                     let moved = pose * p;
                     let found = self.index.nearest_within(&moved, self.radius, *previous);
                     let Some((slot, hit)) = found.and_then(|(slot, _)| Some((slot, self.index.point(slot)?))) else {
                         *previous = u32::MAX;
                         continue;
                     };
-                    *previous = slot;
                     let n = hit.normal;
+                    let compatible = source_normals
+                        .is_none_or(|normals| (pose.rotation * normals[chunk_index * CHUNK + offset]).dot(&n) >= self.min_normal_cosine);
+                    if !compatible {
+                        // A thin wall's other side: not this point's surface.
+                        *previous = u32::MAX;
+                        continue;
+                    }
+                    *previous = slot;
                     let r = n.dot(&(moved - hit.point));
                     let a = (moved - centroid).cross(&n);
                     let j = [a.x, a.y, a.z, n.x, n.y, n.z];
@@ -310,13 +405,15 @@ impl Stage<'_> {
                         }
                         s[21 + row] += wj * r;
                     }
-                    s[27] += r * r;
-                    s[28] += 1.0;
+                    s[SUM_R2] += r * r;
+                    s[SUM_COUNT] += 1.0;
+                    s[SUM_WR2] += w * r * r;
+                    s[SUM_W] += w;
                 }
                 s
             })
             .collect();
-        let mut total = [0.0; 29];
+        let mut total = [0.0; 31];
         for part in &partials {
             for (t, v) in total.iter_mut().zip(part) {
                 *t += v;
@@ -326,76 +423,10 @@ impl Stage<'_> {
     }
 }
 
-fn hessian_of(sums: &Sums) -> Matrix6<f64> {
-    let mut h = Matrix6::zeros();
-    let mut k = 0;
-    for row in 0..6 {
-        for col in row..6 {
-            h[(row, col)] = sums[k];
-            h[(col, row)] = sums[k];
-            k += 1;
-        }
-    }
-    h
-}
-
-/// Eigenvalues below this fraction of the largest are treated as unconstrained by [`solve`].
-const NULL_SPACE: f64 = 1e-6;
-
-/// The rotation block of H scaled by 1 / `span`, so rotations and translations compare.
-fn scaled_hessian(sums: &Sums, span: f64) -> Matrix6<f64> {
-    let mut h = hessian_of(sums);
-    for row in 0..6 {
-        for col in 0..6 {
-            let scale = if row < 3 { 1.0 / span } else { 1.0 } * if col < 3 { 1.0 / span } else { 1.0 };
-            h[(row, col)] *= scale;
-        }
-    }
-    h
-}
-
-/// The Gauss-Newton step δ = −H⁺ g, with the pseudo-inverse truncated to the constrained
-/// directions: a motion the geometry does not observe (a plane's in-plane slide) keeps the guess
-/// instead of taking a wild step. `None` with fewer than six correspondences.
-fn solve(sums: &Sums, span: f64) -> Option<Vector6<f64>> {
-    if sums[28] < 6.0 {
-        return None;
-    }
-    let unscale = Vector6::new(1.0 / span, 1.0 / span, 1.0 / span, 1.0, 1.0, 1.0);
-    let g = Vector6::from_column_slice(&sums[21..27]).component_mul(&unscale);
-    let eigen = scaled_hessian(sums, span).symmetric_eigen();
-    let largest = eigen.eigenvalues.max();
-    if largest.is_nan() || largest <= 0.0 {
-        return None;
-    }
-    let mut step_scaled = Vector6::zeros();
-    for (i, &lambda) in eigen.eigenvalues.iter().enumerate() {
-        if lambda > NULL_SPACE * largest {
-            let v = eigen.eigenvectors.column(i);
-            step_scaled -= v * (v.dot(&g) / lambda);
-        }
-    }
-    let step = step_scaled.component_mul(&unscale);
-    step.iter().all(|v| v.is_finite()).then_some(step)
-}
-
-/// λmin / λmax of H with the rotation block scaled by 1 / `span` (units made comparable).
-fn conditioning_of(sums: &Sums, span: f64) -> f64 {
-    if sums[28] < 6.0 {
-        return 0.0;
-    }
-    let eigen = scaled_hessian(sums, span).symmetric_eigen().eigenvalues;
-    let max = eigen.max();
-    if max <= 0.0 { 0.0 } else { (eigen.min() / max).max(0.0) }
-}
-
-/// RMS distance of the moved points from `centroid`, metres (at least a micrometre).
-fn span_of(points: &[Point3<f64>], pose: &Pose, centroid: &Point3<f64>) -> f64 {
-    let sum: f64 = points.iter().map(|p| (pose * p - centroid).norm_squared()).sum();
-    (sum / points.len() as f64).sqrt().max(1e-6)
-}
-
-fn centroid_of(points: &[Point3<f64>], pose: &Pose) -> Point3<f64> {
+/// The moved points' centroid and their RMS distance from it, metres (at least a micrometre).
+fn centroid_and_span(points: &[Point3<f64>], pose: &Pose) -> (Point3<f64>, f64) {
     let sum: Vector3<f64> = points.iter().map(|p| pose.rotation * p.coords).sum();
-    Point3::from(sum / points.len() as f64 + pose.translation.vector)
+    let centroid = Point3::from(sum / points.len() as f64 + pose.translation.vector);
+    let squares: f64 = points.iter().map(|p| (pose * p - centroid).norm_squared()).sum();
+    (centroid, (squares / points.len() as f64).sqrt().max(1e-6))
 }

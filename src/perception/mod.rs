@@ -24,11 +24,18 @@
 //! crops to a [`CropRegion`] around the grasp.
 //!
 //! **4. Register.** Build an [`IcpTarget`] from the object model once per model update, then
-//! [`register`] each frame's object cloud to it from the controller's expected motion. The
-//! [`IcpResult`] carries `target_from_source`, iterations, inlier ratio, RMSE, a conditioning
-//! figure and an [`IcpStatus`]: only `Converged` may be trusted; `Degenerate` (a plane, a slide
-//! along a symmetry axis), `InsufficientOverlap` and `NotConverged` mean "re-observe". Motions the
-//! geometry cannot observe keep the guess (truncated pseudo-inverse) instead of drifting.
+//! [`register`] each frame's object cloud to it from the controller's expected motion, on the
+//! freedoms an [`IcpMotion`] allows (a free rigid motion, or the grasp's slide and turn in its
+//! sliding plane, which is how the loop registers). Matches whose normals face apart (a thin
+//! blade's back face) are rejected. The [`IcpResult`] carries `target_from_source`, iterations,
+//! inlier ratio, RMSE, a conditioning figure, the covariance of the estimate (the Gauss-Newton
+//! Hessian's inverse times the residual variance, inflated for neighbouring pixels that share
+//! their errors) and an [`IcpStatus`]: only `Converged` may be trusted; `Degenerate` (a plane, a
+//! slide along a symmetry axis), `InsufficientOverlap` and `NotConverged` mean "re-observe".
+//! Motions the geometry cannot observe keep the guess (truncated pseudo-inverse) instead of
+//! drifting. When nothing near the expected pose fits (the object jumped in the hand),
+//! [`relocalise`] scores a grid of planar motions with the same robust cost
+//! ([`alignment_costs`]) and refines the best.
 //! Nearest neighbours come from [`VoxelIndex`], a dense cell-ordered grid: on the peer scene it
 //! answers the bounded queries about 10× faster than the hashed [`crate::cloud::SpatialGrid`].
 //!
@@ -43,7 +50,9 @@
 //!
 //! **7. Estimate the grasp.** [`estimate_grasp`] turns the registered object pose and the
 //! fingertip pose (forward kinematics) into c = <p, α> in a [`crate::geometry::SlidingPlane`], with
-//! a position and angle uncertainty from the registration (infinite when degenerate).
+//! the registration's covariance carried to (p, α) (the lever arm from the view's centroid to the
+//! contact counts; unbounded when degenerate); [`GraspEstimate::covers`] tests a true grasp
+//! against its 99 % bound.
 //!
 //! # Frames
 //! Views are in the camera's optical frame; the model and the sliding plane in the object frame;
@@ -70,6 +79,7 @@
 //! one view including its normals ≈ 6 ms; 4,900 bounded nearest-neighbour queries ≈ 1.3 ms with
 //! [`VoxelIndex`] against ≈ 16 ms with the hashed `SpatialGrid`.
 
+mod alignment;
 mod camera;
 mod depth_filter;
 mod depth_io;
@@ -77,19 +87,24 @@ mod frame;
 mod fusion;
 mod grasp;
 mod icp;
+mod icp_system;
 mod observed_space;
+mod relocalise;
 mod segment;
 mod view_normals;
 mod voxel_index;
 
+pub use alignment::alignment_costs;
 pub use camera::{CameraConfig, parse_camera_json, read_camera_json};
 pub use depth_filter::{BilateralFilter, DepthFilter, Smoothing, back_project, depth_view_cloud, filter_depth};
 pub use depth_io::{RawImage, read_depth_frame, read_depth_png, read_mask_png, write_depth_png};
 pub(crate) use depth_io::write_png;
 pub use frame::{CameraIntrinsics, DepthFrame};
 pub use fusion::{FusedModel, FusionConfig, FusionReport};
-pub use grasp::{GraspEstimate, estimate_grasp, planar_grasp};
+pub use grasp::{CHI2_3DOF_99, GraspEstimate, estimate_grasp, planar_grasp};
 pub use icp::{IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, register};
+pub use icp_system::IcpMotion;
+pub use relocalise::{RelocaliseConfig, relocalise};
 pub use observed_space::{DepthViewSpace, FREE_CLEARANCE_M};
 pub use segment::{
     CropRegion, Plane, PlaneFit, RobotBody, Segmentation, crop, fit_plane, remove_plane, remove_robot, segment_object,

@@ -5,9 +5,9 @@
 use crate::cloud::PointCloud;
 use crate::geometry::{Pose, SlidingPlane};
 use crate::perception::{
-    back_project, estimate_grasp, estimate_view_normals, filter_depth, register, segment_object, CropRegion, DepthFilter, DepthFrame, DepthViewSpace, FusedModel,
-    FusionConfig, GraspEstimate, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, PlaneFit, RobotBody,
-    Segmentation,
+    back_project, estimate_grasp, estimate_view_normals, planar_grasp, filter_depth, register, segment_object, CropRegion, DepthFilter, DepthFrame, DepthViewSpace, FusedModel,
+    FusionConfig, GraspEstimate, IcpConfig, IcpMotion, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, PlaneFit, RelocaliseConfig,
+    RobotBody, Segmentation, relocalise,
 };
 use crate::{Error, Result};
 use nalgebra::Vector3;
@@ -38,6 +38,9 @@ pub struct PerceptionConfig {
     /// Fusion parameters.
     #[serde(skip)]
     pub fusion: FusionConfig,
+    /// The global search in the sliding plane when no local registration is trusted.
+    #[serde(skip)]
+    pub relocalise: RelocaliseConfig,
     /// The expected push motion is scaled by each of these factors to make ICP's starting
     /// guesses (slip makes the real motion differ from the planned one); the best converged
     /// registration wins.
@@ -97,6 +100,7 @@ impl Default for PerceptionConfig {
             icp: IcpConfig { min_conditioning: 6e-4, min_inlier_ratio: 0.5, ..IcpConfig::default() },
             icp_target: IcpTargetConfig::default(),
             fusion: FusionConfig::default(),
+            relocalise: RelocaliseConfig::default(),
             motion_hypotheses: vec![1.0, 0.6, 1.4, 0.25, 1.8, 0.0],
             lost_distance_m: 0.02,
             plan_on: PlanOn::default(),
@@ -237,15 +241,51 @@ impl GraspEstimator {
         let mut results = Vec::with_capacity(guesses.len());
         for guess in guesses {
             let guess_world = robot.fingertip_in_world * guess;
-            results.push(register(&view_world, target, &guess_world.inverse(), &self.config.icp)?);
+            let result = self.register_grasp(&view_world, target, &guess_world.inverse())?;
+            tracing::debug!(status = ?result.status, inlier_ratio = result.inlier_ratio, rmse = result.rmse, view = view_world.len(), "registration from a guess");
+            results.push(result);
         }
         let expected_world = robot.fingertip_in_world * expected_object_in_fingertip;
-        let Some(result) = most_plausible(&results, &expected_world) else {
+        let mut chosen = most_plausible(&results, &expected_world);
+        if chosen.is_none() {
+            // Nothing near the expected poses explains the view: search the whole plane.
+            let contact = planar_grasp(expected_object_in_fingertip, &self.plane).1;
+            let found = relocalise(
+                &view_world,
+                target,
+                &expected_world.inverse(),
+                (&self.plane.normal(), &contact),
+                &self.config.icp,
+                &self.config.relocalise,
+            )?;
+            for r in &found {
+                tracing::debug!(status = ?r.status, inlier_ratio = r.inlier_ratio, rmse = r.rmse, "plane search: a refined cell");
+            }
+            chosen = most_plausible(&found, &expected_world);
+        }
+        let Some(result) = chosen else {
             let status = results.first().map_or("no guess".to_string(), |r| format!("{:?}", r.status));
-            return Ok(Observation::Failed(format!("registration not trusted ({status})")));
+            return Ok(Observation::Failed(format!(
+                "registration not trusted ({status}), nor found by a search of the sliding plane"
+            )));
         };
         let object_in_world = result.target_from_source.inverse();
         self.fuse(&view_world, (frame, depth), object_in_world, robot, Some(result))
+    }
+
+    /// Registers a view on the grasp's own freedoms (the slide and turn in the sliding plane);
+    /// when that fits poorly (the grasp itself may have tilted about the fingertips), a 6-DoF
+    /// refinement from it is kept if it fits clearly better.
+    fn register_grasp(&self, view_world: &PointCloud, target: &IcpTarget, guess: &Pose) -> Result<IcpResult> {
+        let planar = register(view_world, target, guess, IcpMotion::Planar { normal: self.plane.normal() }, &self.config.icp)?;
+        if planar.status == IcpStatus::Converged && is_tight_fit(&planar) {
+            return Ok(planar);
+        }
+        let free = register(view_world, target, &planar.target_from_source, IcpMotion::Free, &self.config.icp)?;
+        let clearly_better = free.status == IcpStatus::Converged
+            && free.inlier_ratio >= planar.inlier_ratio
+            && (planar.status != IcpStatus::Converged || free.rmse < TILTED_FIT * planar.rmse);
+        Ok(if clearly_better { free } else { planar })
     }
 
     /// Observes `frame` after the loop moved the object with the grasp untouched (a look from
@@ -264,6 +304,7 @@ impl GraspEstimator {
                 grasp: GraspEstimate {
                     position_sigma_m: held.position_sigma_m,
                     angle_sigma_rad: held.angle_sigma_rad,
+                    covariance: held.covariance,
                     ..estimate.grasp
                 },
                 ..estimate
@@ -334,6 +375,9 @@ fn most_plausible(results: &[IcpResult], expected_object_in_world: &Pose) -> Opt
         .copied()
 }
 
+/// A 6-DoF refinement replaces a converged planar fit only with an RMSE below this fraction of it.
+const TILTED_FIT: f64 = 0.7;
+
 /// Registrations whose RMSE is within this factor of the best fit equally well.
 const SIMILAR_FIT: f64 = 1.2;
 
@@ -359,6 +403,8 @@ fn exact_registration(points: usize) -> IcpResult {
         rmse: 0.0,
         conditioning: 1.0,
         span_m: 1.0,
+        centroid: nalgebra::Point3::origin(),
+        covariance: Some(nalgebra::Matrix6::zeros()),
     }
 }
 
@@ -377,6 +423,8 @@ mod tests {
             rmse,
             conditioning: 0.01,
             span_m: 0.1,
+            centroid: nalgebra::Point3::origin(),
+            covariance: None,
         }
     }
 

@@ -8,11 +8,14 @@
 //!
 //! 1. **observe**: a frame from the source; filter, back-project, remove the table and the
 //!    robot's own grippers (at their forward-kinematics poses), crop around the grasp;
-//! 2. **register and fuse**: ICP of the view to the fused model, started from the object pose the
-//!    last push should have produced (and that motion scaled, since slip makes it differ); a
-//!    registration that is not trusted means *look again* (up to `max_looks`), then
-//!    `perception_failed`;
-//! 3. **estimate** c = <p, α> in the task's sliding plane, with its uncertainty;
+//! 2. **register and fuse**: ICP of the view to the fused model on the grasp's own freedoms (a
+//!    slide and a turn in the sliding plane; a 6-DoF refinement only when that fits poorly),
+//!    started from the object pose the last push should have produced (and that motion scaled,
+//!    since slip makes it differ); when none of those is trusted, a search of the whole plane
+//!    around it (the object may have jumped in the hand); a registration still not trusted
+//!    means *look again* (up to `max_looks`), then `perception_failed`;
+//! 3. **estimate** c = <p, α> in the task's sliding plane, with its covariance (from the
+//!    registration's Gauss-Newton Hessian);
 //! 4. **stop** when the reached test passes with the uncertainty taken off the tolerances (so a
 //!    stop means the true grasp is there), or at `max_pushes`;
 //! 5. **re-plan** from the estimate with the session's planner (kept between cycles: its index is

@@ -5,7 +5,7 @@ use inhand::cloud::{MeshSampling, sample_surface};
 use inhand::geometry::{Pose, SlidingPlane, wrap_angle};
 use inhand::nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use inhand::perception::{
-    CameraIntrinsics, IcpConfig, IcpTarget, IcpTargetConfig, estimate_grasp, planar_grasp, register,
+    CameraIntrinsics, IcpConfig, IcpMotion, IcpTarget, IcpTargetConfig, estimate_grasp, planar_grasp, register,
 };
 
 #[test]
@@ -43,7 +43,7 @@ fn grasp_estimate_recovers_a_slip_within_two_millimetres_and_one_degree() {
     let after = object_in_camera(&object_in_fingertip_after);
     let view = view_cloud(&mesh, &after, CameraIntrinsics::kinect_v2());
     // The controller expected no slip: the guess is the pose before.
-    let result = register(&view, &target, &before.inverse(), &IcpConfig::default()).expect("valid config");
+    let result = register(&view, &target, &before.inverse(), IcpMotion::Free, &IcpConfig::default()).expect("valid config");
     assert!(result.converged, "{result:?}");
     let object_in_world = camera_in_world * result.target_from_source.inverse();
     let estimate = estimate_grasp(&object_in_world, &fingertip_in_world, &plane, &result);

@@ -5,7 +5,7 @@ use inhand::cloud::{MeshSampling, PointCloud, sample_surface};
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use inhand::parry3d::shape::{Cylinder, TriMesh};
-use inhand::perception::{CameraIntrinsics, IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, register};
+use inhand::perception::{CameraIntrinsics, IcpConfig, IcpMotion, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, register};
 use inhand::sim::{ObjectModel, ProceduralShape};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -41,7 +41,7 @@ fn register_view(mesh: &TriMesh, axis_angle: Vector3<f64>) -> (IcpResult, Pose) 
     let view = view_cloud(mesh, &pose, CameraIntrinsics::kinect_v2());
     let truth = pose.inverse(); // object_from_camera
     let guess = disturbed(&truth, 5.0, 0.01);
-    let result = register(&view, &model_of(mesh), &guess, &IcpConfig::default()).expect("valid config");
+    let result = register(&view, &model_of(mesh), &guess, IcpMotion::Free, &IcpConfig::default()).expect("valid config");
     (result, truth)
 }
 
@@ -81,7 +81,7 @@ fn icp_reports_a_plane_seen_from_above_as_degenerate() {
     let mean = band.points().iter().map(|p| p.coords).sum::<Vector3<f64>>() / band.len() as f64;
     let blade = band.filtered(|_, p| (p.coords - mean).norm() < 0.025).expect("a patch of the blade");
     let truth = pose.inverse();
-    let result = register(&blade, &model_of(&mesh), &disturbed(&truth, 2.0, 0.005), &IcpConfig::default())
+    let result = register(&blade, &model_of(&mesh), &disturbed(&truth, 2.0, 0.005), IcpMotion::Free, &IcpConfig::default())
         .expect("valid config");
     assert_eq!(result.status, IcpStatus::Degenerate, "{result:?}");
     assert!(!result.converged && result.conditioning < IcpConfig::default().min_conditioning, "{result:?}");
@@ -108,7 +108,7 @@ fn icp_reports_a_slide_along_a_cylinder_axis_as_degenerate() {
     let view = cylinder_cloud(40_000, 2, 0.1);
     let slid = Pose::translation(0.0, 0.01, 0.0);
     let result =
-        register(&view.transformed(&slid), &model, &Pose::identity(), &IcpConfig::default()).expect("valid config");
+        register(&view.transformed(&slid), &model, &Pose::identity(), IcpMotion::Free, &IcpConfig::default()).expect("valid config");
     assert_eq!(result.status, IcpStatus::Degenerate, "{result:?}");
 }
 
@@ -124,7 +124,7 @@ fn icp_reports_too_small_an_overlap() {
     let anchor = seen.points()[seen.len() / 2];
     let part = full.filtered(|_, p| (p - anchor).norm() < 0.03).expect("the ball holds points");
     let model = IcpTarget::new(&part, &IcpTargetConfig::default()).expect("indexes");
-    let result = register(&view, &model, &pose.inverse(), &IcpConfig::default()).expect("valid config");
+    let result = register(&view, &model, &pose.inverse(), IcpMotion::Free, &IcpConfig::default()).expect("valid config");
     assert_eq!(result.status, IcpStatus::InsufficientOverlap, "{result:?}");
     assert!(result.inlier_ratio < 0.3);
 }
@@ -152,7 +152,7 @@ fn icp_registers_the_peer_benchmark_scene_within_a_tenth_degree_and_half_millime
     // The model has no normals, like the exported peer clouds: the target estimates them.
     let bare = PointCloud::new(model.points().to_vec(), None).expect("finite");
     let target = IcpTarget::new(&bare, &IcpTargetConfig::default()).expect("indexes");
-    let result = register(&source, &target, &Pose::identity(), &IcpConfig::default()).expect("valid config");
+    let result = register(&source, &target, &Pose::identity(), IcpMotion::Free, &IcpConfig::default()).expect("valid config");
     let (rot, trans) = pose_error(&result.target_from_source, &truth_motion.inverse());
     assert_eq!(result.status, IcpStatus::Converged, "{result:?}");
     assert!(rot < 0.1 && trans < 0.5, "error {rot}° {trans} mm, {result:?}");
@@ -167,7 +167,7 @@ fn icp_result_does_not_depend_on_the_thread_count() {
     let guess = disturbed(&pose.inverse(), 3.0, 0.005);
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool");
-        pool.install(|| register(&view, &model, &guess, &IcpConfig::default()).expect("valid config"))
+        pool.install(|| register(&view, &model, &guess, IcpMotion::Free, &IcpConfig::default()).expect("valid config"))
     };
     assert_eq!(run(1), run(2));
 }
@@ -178,7 +178,7 @@ fn icp_refuses_an_unusable_configuration() {
         .expect("finite");
     let target = IcpTarget::new(&cloud, &IcpTargetConfig::default()).expect("indexes");
     let config = IcpConfig { max_correspondence_m: -1.0, ..IcpConfig::default() };
-    assert!(register(&cloud, &target, &Pose::identity(), &config).is_err());
+    assert!(register(&cloud, &target, &Pose::identity(), IcpMotion::Free, &config).is_err());
 }
 
 #[test]
@@ -193,7 +193,7 @@ fn icp_with_robust_kernel_ignores_outliers_near_the_object() {
     points.extend(view.points().iter().step_by(5).map(|p| p - p.coords.normalize() * offset.sample(&mut rng)));
     let cluttered = PointCloud::new(points, None).expect("finite");
     let truth = pose.inverse();
-    let result = register(&cluttered, &model_of(&mesh), &disturbed(&truth, 5.0, 0.01), &IcpConfig::default())
+    let result = register(&cluttered, &model_of(&mesh), &disturbed(&truth, 5.0, 0.01), IcpMotion::Free, &IcpConfig::default())
         .expect("valid config");
     let (rot, trans) = pose_error(&result.target_from_source, &truth);
     assert_eq!(result.status, IcpStatus::Converged, "{result:?}");
@@ -206,7 +206,7 @@ fn icp_reports_not_converged_when_the_budget_runs_out() {
     let pose = object_in_camera(&mesh, Vector3::new(-1.0, 0.2, 0.1), 0.6);
     let view = view_cloud(&mesh, &pose, CameraIntrinsics::kinect_v2());
     let config = IcpConfig { max_iterations: 1, ..IcpConfig::default() };
-    let result = register(&view, &model_of(&mesh), &disturbed(&pose.inverse(), 5.0, 0.01), &config).expect("valid");
+    let result = register(&view, &model_of(&mesh), &disturbed(&pose.inverse(), 5.0, 0.01), IcpMotion::Free, &config).expect("valid");
     assert_eq!(result.status, IcpStatus::NotConverged, "{result:?}");
     assert!(!result.converged);
 }

@@ -5,5 +5,6 @@ mod depth_io;
 mod fusion;
 mod grasp;
 mod icp;
+mod planar_icp;
 mod render;
 mod segment;
