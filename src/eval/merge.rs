@@ -3,7 +3,7 @@
 
 use super::shard::ShardManifest;
 use super::{prepare, EvalConfig, EvalHeader, Mode, Prepared, RunRecord, Summary, TaskRanges};
-use crate::record::{SessionOutcome, Verdict};
+use crate::record::{EstimateCalibration, SessionOutcome, Verdict};
 use crate::{Error, Result};
 use serde_json::Value;
 use std::collections::HashMap;
@@ -137,6 +137,10 @@ fn run_from_json(run: &Value) -> std::result::Result<(RunKey, std::result::Resul
         estimate_error_m: number("estimate_error_m")?,
         estimate_error_rad: number("estimate_error_rad")?,
         verdict: Verdict::parse(verdict).ok_or(format!("verdict {verdict:?}"))?,
+        calibration: EstimateCalibration {
+            checked: usize_of("estimates_checked").unwrap_or(0),
+            covered: usize_of("estimates_covered").unwrap_or(0),
+        },
     };
     Ok((key, Ok(outcome)))
 }

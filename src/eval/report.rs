@@ -77,6 +77,14 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
         let causes: Vec<String> = stats.failures.iter().map(|(cause, n)| format!("{cause} {n}")).collect();
         let _ = writeln!(md, "| {} | {} | {} |", mode.label(), causes.join(", "), stats.false_reached);
     }
+    let _ = writeln!(md, "\n## How honest the estimates' uncertainty is\n");
+    let _ = writeln!(md, "Registered estimates whose covariance's χ²(3) 99 % bound (squared Mahalanobis distance below 11.34) held the simulator's true grasp (p_x, p_y, α).\n");
+    let _ = writeln!(md, "| mode | estimates | truth inside the bound |\n|---|---|---|");
+    for (mode, stats) in Mode::BOTH.iter().zip(&summary.overall) {
+        let c = stats.calibration;
+        let fraction = if c.checked == 0 { "–".to_string() } else { format!("{} ({:.1} %)", c.covered, 100.0 * c.covered as f64 / c.checked as f64) };
+        let _ = writeln!(md, "| {} | {} | {} |", mode.label(), c.checked, fraction);
+    }
     let _ = writeln!(md, "\n## Success rate against slip, every object\n");
     let _ = writeln!(md, "| slip | closed loop | open loop |\n|---|---|---|");
     for level in &summary.slips {

@@ -4,6 +4,7 @@
 
 use super::causes::FailureCause;
 use super::runs::{Mode, RunRecord};
+use crate::record::EstimateCalibration;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -36,6 +37,9 @@ pub struct ModeStats {
     pub failures: BTreeMap<String, usize>,
     /// Runs the loop called reached while the true grasp was not (the target is zero).
     pub false_reached: usize,
+    /// Registered estimates compared with the truth, and how many had it inside their
+    /// covariance's χ²(3) 99 % bound (summed over the runs).
+    pub calibration: EstimateCalibration,
 }
 
 impl ModeStats {
@@ -72,6 +76,10 @@ impl ModeStats {
             verdicts,
             failures,
             false_reached,
+            calibration: EstimateCalibration {
+                checked: outcomes.iter().map(|o| o.calibration.checked).sum(),
+                covered: outcomes.iter().map(|o| o.calibration.covered).sum(),
+            },
         }
     }
 }
@@ -151,6 +159,7 @@ mod tests {
             estimate_error_m: 0.0,
             estimate_error_rad: 0.0,
             verdict: if success { Verdict::Reached } else { Verdict::MaxPushes },
+            calibration: EstimateCalibration { checked: 4, covered: if success { 4 } else { 3 } },
         });
         RunRecord { spec, outcome }
     }
@@ -177,6 +186,9 @@ mod tests {
         assert_eq!(closed.failures.get("error"), Some(&1));
         assert_eq!(open.failures.get("push_budget"), Some(&1), "{:?}", open.failures);
         assert_eq!((closed.false_reached, open.false_reached), (0, 0));
+        // Successes covered 4 of 4 estimates, failures 3 of 4; an error counts none.
+        assert_eq!(closed.calibration, EstimateCalibration { checked: 8, covered: 8 });
+        assert_eq!(open.calibration, EstimateCalibration { checked: 8, covered: 7 });
         let a = &summary.objects[0].modes;
         assert_eq!((a[0].successes, a[0].runs, a[1].successes, a[1].runs), (2, 2, 0, 1));
         let slip_03 = &summary.slips[1];

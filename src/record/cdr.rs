@@ -152,6 +152,12 @@ impl<'a> CdrReader<'a> {
         Ok(array)
     }
 
+    /// Whether no further field can follow (fewer bytes remain than the padding of the last
+    /// one may take).
+    pub(crate) fn at_end(&self) -> bool {
+        self.payload.len().saturating_sub(self.position) < 4
+    }
+
     pub(crate) fn u8(&mut self) -> CdrResult<u8> {
         Ok(self.take(1)?[0])
     }

@@ -242,6 +242,20 @@ pub struct SessionOutcome {
     pub estimate_error_rad: f64,
     /// How it ended.
     pub verdict: Verdict,
+    /// How well the registered estimates' covariances covered the simulator's truth.
+    #[serde(default)]
+    pub calibration: EstimateCalibration,
+}
+
+/// The registered (trusted, not first-view) estimates of a session compared with the
+/// simulator's truth: how many, and how many had the true grasp inside the χ²(3) 99 % bound of
+/// their covariance ([`crate::perception::GraspEstimate::covers`]). Zero without a truth.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EstimateCalibration {
+    /// Estimates compared.
+    pub checked: usize,
+    /// Of those, the ones whose bound held the truth.
+    pub covered: usize,
 }
 
 impl SessionOutcome {
@@ -258,6 +272,8 @@ impl SessionOutcome {
             "estimate_error_m": self.estimate_error_m,
             "estimate_error_rad": self.estimate_error_rad,
             "verdict": self.verdict.as_str(),
+            "estimates_checked": self.calibration.checked,
+            "estimates_covered": self.calibration.covered,
         })
     }
 }

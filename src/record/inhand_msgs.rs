@@ -9,7 +9,8 @@
 
 use super::cdr::{CdrReader, CdrResult, CdrWriter};
 use super::events::{
-    EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PoseRecord, PushRecord, SessionOutcome, StepRecord, Verdict,
+    EstimateCalibration, EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PoseRecord, PushRecord, SessionOutcome,
+    StepRecord, Verdict,
 };
 use super::mcap_writer::FrameStamp;
 use super::ros2::{schema, Ros2Message, POINT_MSG, POSE_MSG, QUATERNION_MSG};
@@ -286,6 +287,8 @@ impl Ros2Message for SessionOutcome {
         w.f64(self.estimate_error_m);
         w.f64(self.estimate_error_rad);
         w.string(self.verdict.as_str());
+        write_count(w, self.calibration.checked);
+        write_count(w, self.calibration.covered);
     }
     fn read_fields(r: &mut CdrReader<'_>) -> CdrResult<Self> {
         Ok(Self {
@@ -300,6 +303,12 @@ impl Ros2Message for SessionOutcome {
             verdict: {
                 let text = r.string()?;
                 Verdict::parse(&text).ok_or_else(|| format!("unknown verdict {text:?}"))?
+            },
+            // Recordings made before the calibration fields end here.
+            calibration: if r.at_end() {
+                EstimateCalibration::default()
+            } else {
+                EstimateCalibration { checked: read_count(r, "estimates_checked")?, covered: read_count(r, "estimates_covered")? }
             },
         })
     }
@@ -376,9 +385,28 @@ mod tests {
                 estimate_error_m: 6e-4,
                 estimate_error_rad: 2e-3,
                 verdict,
+                calibration: EstimateCalibration { checked: 5, covered: 4 },
             };
             assert_eq!(SessionOutcome::from_cdr(&outcome.to_cdr()), Ok(outcome));
         }
+    }
+
+    #[test]
+    fn an_outcome_recorded_before_the_calibration_fields_reads_with_none_checked() {
+        // The message as recordings before those fields wrote it: it ends with the verdict.
+        let mut w = CdrWriter::with_capacity(128);
+        w.bool(true);
+        w.u64(3);
+        for count in [2u64, 1] {
+            w.u64(count);
+        }
+        for value in [0.001, 0.01, 2e-4, 1e-3] {
+            w.f64(value);
+        }
+        w.string("reached");
+        let outcome = SessionOutcome::from_cdr(&w.into_bytes()).expect("an older outcome reads");
+        assert_eq!((outcome.verdict, outcome.pushes_executed, outcome.replans), (Verdict::Reached, 2, 1));
+        assert_eq!(outcome.calibration, EstimateCalibration::default());
     }
 
     #[test]

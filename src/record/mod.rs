@@ -33,7 +33,7 @@ mod rrd_reader;
 mod rrd_replay_fields;
 
 pub use events::{
-    EstimateRecord, GraspRecord, IcpRecord, PlaneChange, PlanRecord, PlannedPush, PoseRecord, PushRecord, RobotState,
+    EstimateCalibration, EstimateRecord, GraspRecord, IcpRecord, PlaneChange, PlanRecord, PlannedPush, PoseRecord, PushRecord, RobotState,
     SessionInfo, SessionOutcome, StepRecord, Verdict,
 };
 pub use mcap_reader::{read_recording, recording_info, ObjectEstimate, RecordedFrame, Recording, RecordingInfo, TopicInfo};

@@ -17,7 +17,7 @@ use crate::geometry::{PlanarGrasp, Pose};
 use crate::perception::GraspEstimate;
 use crate::planner::{Plan, Push, PushMotion};
 use crate::record::{
-    EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder,
+    EstimateCalibration, EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder,
     SessionInfo, SessionOutcome, StepRecord, Verdict,
 };
 use crate::{Error, Result};
@@ -74,6 +74,7 @@ pub fn run_session(
         view_turns: 0,
         view_offset: 0.0,
         held_after_look: None,
+        calibration: EstimateCalibration::default(),
     };
     let result = session.run(info.seed);
     let outcome = match &result {
@@ -113,6 +114,8 @@ struct Session<'a> {
     view_offset: f64,
     /// After a look: the estimate the next view is fused at (the grasp was not touched).
     held_after_look: Option<GraspEstimate>,
+    /// The registered estimates' covariances against the truth.
+    calibration: EstimateCalibration,
 }
 
 /// What one observation left the loop with.
@@ -266,6 +269,7 @@ impl Session<'_> {
             };
             match observation {
                 Observation::Estimated(estimate) => {
+                    self.check_calibration(&estimate);
                     self.held_after_look = None;
                     self.planning.observed(&mut self.estimator)?;
                     if let Some(model) = self.estimator.model_cloud() {
@@ -283,6 +287,15 @@ impl Session<'_> {
             }
         }
         Ok(Seen::Stop(Verdict::PerceptionFailed))
+    }
+
+    /// Counts a registered estimate against the simulator's truth (the grasp of this frame).
+    fn check_calibration(&mut self, estimate: &Estimate) {
+        let (Some(truth), Some(_)) = (self.truth, &estimate.registration) else { return };
+        if let Some(covered) = estimate.grasp.covers(&self.task.grasp_of(&truth.object_in_fingertip())) {
+            self.calibration.checked += 1;
+            self.calibration.covered += usize::from(covered);
+        }
     }
 
     fn check_interrupted(&self) -> Result<()> {
@@ -463,6 +476,7 @@ impl Session<'_> {
             estimate_error_m,
             estimate_error_rad,
             verdict,
+            calibration: self.calibration,
         }
     }
 }

@@ -118,6 +118,7 @@ pub(crate) fn session_events() -> SessionEvents {
         estimate_error_m: 5e-4 / 3.0,
         estimate_error_rad: 0.01 / 9.0,
         verdict: Verdict::Reached,
+        calibration: Default::default(),
     };
     SessionEvents { info, states, frames, objects, steps, outcome }
 }

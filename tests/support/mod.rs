@@ -124,5 +124,6 @@ pub(crate) fn no_plan_outcome() -> inhand::record::SessionOutcome {
         estimate_error_m: 0.0,
         estimate_error_rad: 0.0,
         verdict: inhand::record::Verdict::NoPlan,
+        calibration: Default::default(),
     }
 }

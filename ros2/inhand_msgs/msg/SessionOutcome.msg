@@ -14,3 +14,8 @@ float64 estimate_error_m
 float64 estimate_error_rad
 # reached, regrasp_needed, no_plan, max_pushes, perception_failed or object_lost.
 string verdict
+# Registered estimates compared with the simulator's truth, and how many had the truth inside
+# the chi-square(3) 99 % bound of their covariance (0 and 0 without a truth; absent in
+# recordings made before these fields existed).
+uint64 estimates_checked
+uint64 estimates_covered
