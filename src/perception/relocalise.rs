@@ -31,11 +31,11 @@ pub struct RelocaliseConfig {
 impl Default for RelocaliseConfig {
     fn default() -> Self {
         Self {
-            reach_m: 0.07,
-            step_m: 0.01,
+            reach_m: 0.075,
+            step_m: 0.015,
             turn_rad: 0.6,
-            turn_step_rad: 0.1,
-            source_voxel_m: 0.01,
+            turn_step_rad: 0.15,
+            source_voxel_m: 0.015,
             refine: 4,
         }
     }
@@ -116,9 +116,9 @@ mod tests {
     fn the_grid_covers_its_reach_and_turns_and_starts_at_the_expected_grasp() {
         let config = RelocaliseConfig::default();
         let cells = grid(&config);
-        assert_eq!(cells.len(), 15 * 15 * 13);
+        assert_eq!(cells.len(), 11 * 11 * 9);
         assert_eq!(cells[0], (Vector2::zeros(), 0.0));
-        assert!(cells.iter().any(|(o, t)| (o.x - 0.05).abs() < 1e-9 && o.y.abs() < 1e-9 && *t == 0.0));
-        assert!(cells.iter().all(|(o, t)| o.x.abs() <= 0.07 + 1e-9 && t.abs() <= 0.6 + 1e-9));
+        assert!(cells.iter().any(|(o, t)| (o.x - 0.045).abs() < 1e-9 && o.y.abs() < 1e-9 && *t == 0.0));
+        assert!(cells.iter().all(|(o, t)| o.x.abs() <= 0.075 + 1e-9 && t.abs() <= 0.6 + 1e-9));
     }
 }

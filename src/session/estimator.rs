@@ -2,8 +2,10 @@
 //! to the fused object model by ICP from the expected object pose, fused into it, and turned into
 //! the grasp estimate c = <p, α> the planner starts from.
 
+use super::hypotheses::{is_tight_fit, most_plausible};
+use super::motion_gate::MotionGate;
 use crate::cloud::PointCloud;
-use crate::geometry::{Pose, SlidingPlane};
+use crate::geometry::{PlanarGrasp, Pose, SlidingPlane};
 use crate::perception::{
     back_project, estimate_grasp, estimate_view_normals, planar_grasp, filter_depth, register, segment_object, CropRegion, DepthFilter, DepthFrame, DepthViewSpace, FusedModel,
     FusionConfig, GraspEstimate, IcpConfig, IcpMotion, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, PlaneFit, RelocaliseConfig,
@@ -41,6 +43,10 @@ pub struct PerceptionConfig {
     /// The global search in the sliding plane when no local registration is trusted.
     #[serde(skip)]
     pub relocalise: RelocaliseConfig,
+    /// How far a registered grasp may be from the planned motion before a second look must
+    /// confirm it.
+    #[serde(skip)]
+    pub motion_gate: MotionGate,
     /// The expected push motion is scaled by each of these factors to make ICP's starting
     /// guesses (slip makes the real motion differ from the planned one); the best converged
     /// registration wins.
@@ -101,6 +107,7 @@ impl Default for PerceptionConfig {
             icp_target: IcpTargetConfig::default(),
             fusion: FusionConfig::default(),
             relocalise: RelocaliseConfig::default(),
+            motion_gate: MotionGate::default(),
             motion_hypotheses: vec![1.0, 0.6, 1.4, 0.25, 1.8, 0.0],
             lost_distance_m: 0.02,
             plan_on: PlanOn::default(),
@@ -128,6 +135,9 @@ pub enum Observation {
     Estimated(Estimate),
     /// Nothing trustworthy: look again before acting.
     Failed(String),
+    /// A confident registration far from any plausible motion: trusted only when the next
+    /// look agrees with it.
+    Unconfirmed(String),
     /// The object is no longer where the grasp holds it.
     Lost(String),
 }
@@ -151,13 +161,26 @@ pub struct GraspEstimator {
     frames_seen: u64,
     /// What the fused frames saw of the space around the object.
     space: Arc<DepthViewSpace>,
+    /// The grasp of the last fused estimate: where the planned motion starts.
+    last_grasp: Option<PlanarGrasp>,
+    /// A registered grasp far from any plausible motion, waiting for a second look to agree.
+    unconfirmed: Option<GraspEstimate>,
 }
 
 impl GraspEstimator {
     /// An estimator reporting grasps in `plane` (the task's sliding plane).
     pub fn new(config: PerceptionConfig, plane: SlidingPlane) -> Result<Self> {
         let model = FusedModel::new(config.fusion)?;
-        Ok(Self { config, plane, model, target: None, frames_seen: 0, space: Arc::default() })
+        Ok(Self {
+            config,
+            plane,
+            model,
+            target: None,
+            frames_seen: 0,
+            space: Arc::default(),
+            last_grasp: None,
+            unconfirmed: None,
+        })
     }
 
     /// The fused model in the object frame, once it has points.
@@ -242,13 +265,20 @@ impl GraspEstimator {
         for guess in guesses {
             let guess_world = robot.fingertip_in_world * guess;
             let result = self.register_grasp(&view_world, target, &guess_world.inverse())?;
-            tracing::debug!(status = ?result.status, inlier_ratio = result.inlier_ratio, rmse = result.rmse, view = view_world.len(), "registration from a guess");
+            let sigma_m = result.covariance.map(|c| c.fixed_view::<3, 3>(3, 3).symmetric_eigenvalues().max().sqrt());
+            tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, ?sigma_m, conditioning = result.conditioning, view = view_world.len(), "registration from a guess");
             results.push(result);
         }
         let expected_world = robot.fingertip_in_world * expected_object_in_fingertip;
+        let predicted = planar_grasp(expected_object_in_fingertip, &self.plane).0;
+        let before = self.last_grasp.unwrap_or(predicted);
+        let gate = self.config.motion_gate;
+        let estimate_of = |r: &IcpResult| estimate_grasp(&r.target_from_source.inverse(), &robot.fingertip_in_world, &self.plane, r);
+        let plausible = |r: &IcpResult| gate.distance_squared(&estimate_of(r), &predicted, &before).is_some_and(|d2| d2 < gate.chi2);
         let mut chosen = most_plausible(&results, &expected_world);
-        if chosen.is_none() {
-            // Nothing near the expected poses explains the view: search the whole plane.
+        if !chosen.as_ref().is_some_and(plausible) {
+            // Nothing near the expected poses explains the view plausibly: search the whole
+            // plane around them too (the object may have jumped, or the fit found a wrong minimum).
             let contact = planar_grasp(expected_object_in_fingertip, &self.plane).1;
             let found = relocalise(
                 &view_world,
@@ -261,7 +291,8 @@ impl GraspEstimator {
             for r in &found {
                 tracing::debug!(status = ?r.status, inlier_ratio = r.inlier_ratio, rmse = r.rmse, "plane search: a refined cell");
             }
-            chosen = most_plausible(&found, &expected_world);
+            let pool: Vec<IcpResult> = results.iter().chain(&found).copied().collect();
+            chosen = most_plausible(&pool, &expected_world);
         }
         let Some(result) = chosen else {
             let status = results.first().map_or("no guess".to_string(), |r| format!("{:?}", r.status));
@@ -269,6 +300,20 @@ impl GraspEstimator {
                 "registration not trusted ({status}), nor found by a search of the sliding plane"
             )));
         };
+        if !plausible(&result) {
+            // Confident and far from any plausible motion: trusted only when a second look agrees.
+            let estimate = estimate_of(&result);
+            let confirmed = self.unconfirmed.take().is_some_and(|first| gate.agree(&first, &estimate));
+            if !confirmed {
+                let why = format!(
+                    "the registered grasp ({:+.4}, {:+.4}) m, {:+.3} rad is far from the planned motion's ({:+.4}, {:+.4}) m, {:+.3} rad: looking again to confirm it",
+                    estimate.grasp.contact.x, estimate.grasp.contact.y, estimate.grasp.angle, predicted.contact.x, predicted.contact.y, predicted.angle
+                );
+                self.unconfirmed = Some(estimate);
+                return Ok(Observation::Unconfirmed(why));
+            }
+        }
+        self.unconfirmed = None;
         let object_in_world = result.target_from_source.inverse();
         self.fuse(&view_world, (frame, depth), object_in_world, robot, Some(result))
     }
@@ -348,48 +393,13 @@ impl GraspEstimator {
         space.add_view(depth, frame.intrinsics, world_to_object * frame.camera_in_world);
         let hidden = robot.bodies.iter().map(|b| RobotBody { shape: b.shape.clone(), pose: world_to_object * b.pose }).collect();
         space.set_hidden(hidden, self.config.robot_margin_m);
+        self.last_grasp = Some(grasp.grasp);
         Ok(Observation::Estimated(Estimate { grasp, object_in_world, registration, model_points: model.len() }))
     }
 }
 
-/// Among converged registrations, those that fit about as well as the best (RMSE within
-/// [`SIMILAR_FIT`]) are equally good explanations of the view (a slide along a nearly symmetric
-/// object); of those, the one closest to the expected object pose wins. When none converged,
-/// registrations that ran out of iterations while fitting tightly ([`is_tight_fit`]: a slow
-/// creep along a weakly constrained direction, not a wrong match) are used the same way.
-fn most_plausible(results: &[IcpResult], expected_object_in_world: &Pose) -> Option<IcpResult> {
-    let mut converged: Vec<&IcpResult> = results.iter().filter(|r| r.status == IcpStatus::Converged).collect();
-    if converged.is_empty() {
-        converged = results.iter().filter(|r| r.status == IcpStatus::NotConverged && is_tight_fit(r)).collect();
-    }
-    let best_rmse = converged.iter().map(|r| r.rmse).fold(f64::INFINITY, f64::min);
-    let distance = |r: &IcpResult| {
-        let object_in_world = r.target_from_source.inverse();
-        (object_in_world.translation.vector - expected_object_in_world.translation.vector).norm()
-            + 0.05 * object_in_world.rotation.angle_to(&expected_object_in_world.rotation)
-    };
-    converged
-        .into_iter()
-        .filter(|r| r.rmse <= best_rmse * SIMILAR_FIT)
-        .min_by(|a, b| distance(a).total_cmp(&distance(b)))
-        .copied()
-}
-
 /// A 6-DoF refinement replaces a converged planar fit only with an RMSE below this fraction of it.
 const TILTED_FIT: f64 = 0.7;
-
-/// Registrations whose RMSE is within this factor of the best fit equally well.
-const SIMILAR_FIT: f64 = 1.2;
-
-/// A registration explains the view tightly: nearly every point matched, within the camera's noise.
-fn is_tight_fit(r: &IcpResult) -> bool {
-    r.inlier_ratio >= TIGHT_INLIER_RATIO && r.rmse <= TIGHT_RMSE_M
-}
-
-/// Inlier fraction of a tight fit.
-const TIGHT_INLIER_RATIO: f64 = 0.9;
-/// RMSE of a tight fit, metres (the Kinect model's noise is 1-2 mm at 1 m).
-const TIGHT_RMSE_M: f64 = 0.0015;
 
 /// The registration of the first view, which is exact by definition (it defines the model).
 fn exact_registration(points: usize) -> IcpResult {
@@ -405,44 +415,5 @@ fn exact_registration(points: usize) -> IcpResult {
         span_m: 1.0,
         centroid: nalgebra::Point3::origin(),
         covariance: Some(nalgebra::Matrix6::zeros()),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn result(status: IcpStatus, x: f64, inlier_ratio: f64, rmse: f64) -> IcpResult {
-        IcpResult {
-            target_from_source: Pose::translation(x, 0.0, 0.0),
-            converged: status == IcpStatus::Converged,
-            status,
-            iterations: 10,
-            inliers: 500,
-            inlier_ratio,
-            rmse,
-            conditioning: 0.01,
-            span_m: 0.1,
-            centroid: nalgebra::Point3::origin(),
-            covariance: None,
-        }
-    }
-
-    #[test]
-    fn converged_registrations_win_over_tight_unconverged_ones() {
-        let expected = Pose::identity();
-        let results = [result(IcpStatus::NotConverged, 0.0, 0.99, 0.0005), result(IcpStatus::Converged, -0.01, 0.95, 0.0008)];
-        let chosen = most_plausible(&results, &expected).expect("one converged");
-        assert_eq!(chosen.status, IcpStatus::Converged);
-    }
-
-    #[test]
-    fn without_a_converged_registration_only_a_tight_fit_is_used() {
-        let expected = Pose::identity();
-        let tight = [result(IcpStatus::NotConverged, -0.002, 0.97, 0.0006), result(IcpStatus::Degenerate, 0.0, 1.0, 0.0001)];
-        let chosen = most_plausible(&tight, &expected).expect("a tight fit");
-        assert_eq!(chosen.status, IcpStatus::NotConverged);
-        let loose = [result(IcpStatus::NotConverged, 0.0, 0.6, 0.0006), result(IcpStatus::NotConverged, 0.0, 0.97, 0.004)];
-        assert!(most_plausible(&loose, &expected).is_none(), "a loose or partial fit is not trusted");
     }
 }

@@ -26,6 +26,8 @@
 
 mod decide;
 mod estimator;
+mod hypotheses;
+mod motion_gate;
 mod planning;
 mod reach;
 mod recorded_arms;
@@ -38,6 +40,7 @@ mod task;
 
 pub use decide::{loop_planner, plans_from};
 pub use estimator::{Estimate, GraspEstimator, Observation, PerceptionConfig, PlanOn, RobotView};
+pub use motion_gate::MotionGate;
 pub use replay::{replay, ReplayReport, ReplayedStep};
 pub use reach::{ArmReach, AVOID_RADIUS};
 pub use robot_bodies::gripper_bodies;

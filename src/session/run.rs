@@ -254,10 +254,14 @@ impl Session<'_> {
     }
 
     /// Observes until a trusted estimate (looking again after a failed registration, up to
-    /// `max_looks` times), or a verdict.
+    /// `max_looks` times, and once more when the last look's estimate awaits confirmation), or a
+    /// verdict.
     fn observe(&mut self, expected: &Pose, guesses: &[Pose]) -> Result<Seen> {
         let view = self.robot_view()?;
-        for _ in 0..self.config.max_looks.max(1) {
+        let mut budget = self.config.max_looks.max(1);
+        let mut look = 0;
+        while look < budget {
+            look += 1;
             let Some(frame) = self.source.capture(self.clock)? else {
                 self.record(None, None, None, "no more frames")?;
                 return Ok(Seen::Stop(Verdict::PerceptionFailed));
@@ -284,15 +288,26 @@ impl Session<'_> {
                     return Ok(Seen::Stop(Verdict::ObjectLost));
                 }
                 Observation::Failed(why) => self.record(None, None, None, &format!("look again: {why}"))?,
+                Observation::Unconfirmed(why) => {
+                    self.record(None, None, None, &format!("look again: {why}"))?;
+                    if look == budget && budget == self.config.max_looks.max(1) {
+                        budget += 1; // the look that can confirm it
+                    }
+                }
             }
         }
         Ok(Seen::Stop(Verdict::PerceptionFailed))
     }
 
-    /// Counts a registered estimate against the simulator's truth (the grasp of this frame).
+    /// Counts a registered estimate against the simulator's truth (the grasp of this frame),
+    /// under the uncertainty the loop acts on: the estimate's covariance and the floors of the
+    /// systematic errors it does not see.
     fn check_calibration(&mut self, estimate: &Estimate) {
         let (Some(truth), Some(_)) = (self.truth, &estimate.registration) else { return };
-        if let Some(covered) = estimate.grasp.covers(&self.task.grasp_of(&truth.object_in_fingertip())) {
+        let (floor_m, floor_rad) = (self.config.min_position_uncertainty_m, self.config.min_angle_uncertainty_rad);
+        let floors = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(floor_m.powi(2), floor_m.powi(2), floor_rad.powi(2)));
+        let believed = GraspEstimate { covariance: estimate.grasp.covariance.map(|c| c + floors), ..estimate.grasp };
+        if let Some(covered) = believed.covers(&self.task.grasp_of(&truth.object_in_fingertip())) {
             self.calibration.checked += 1;
             self.calibration.covered += usize::from(covered);
         }

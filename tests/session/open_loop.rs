@@ -18,8 +18,13 @@ fn the_open_loop_executes_its_first_plan_whole_because_reach_was_planned_for() {
     assert!(!pushes.is_empty());
     assert!(pushes.iter().all(|p| p.executed), "a push was found unreachable after planning: {pushes:?}");
     assert!(collected.steps.iter().all(|s| s.avoided.is_empty()));
-    // One look before the plan and one to judge the result: no feedback in between.
-    assert_eq!(collected.frames, 2, "{:?}", collected.steps.iter().map(|s| &s.decision).collect::<Vec<_>>());
+    // One look before the plan and one to judge the result, no feedback in between; a result far
+    // from the plan's prediction (the open loop's error) is judged only once a second look
+    // confirms it.
+    let decisions: Vec<&str> = collected.steps.iter().map(|s| s.decision.as_str()).collect();
+    let confirming = decisions.iter().filter(|d| d.ends_with("looking again to confirm it")).count();
+    assert!(decisions.iter().skip_while(|d| d.starts_with("push")).all(|d| !d.starts_with("push")), "{decisions:?}");
+    assert_eq!(collected.frames, 2 + confirming, "{decisions:?}");
 }
 
 fn reach_refusals(reach: &ArmReach<'_>, plan: &Plan) -> Vec<String> {

@@ -19,9 +19,17 @@ fn a_goal_unplannable_on_the_first_view_is_reached_after_a_look_and_replays_exac
         rrd.to_str().unwrap(), "--json",
     ]);
     assert_eq!(code, 0, "{stdout}{stderr}");
-    assert_eq!(json(&stdout)["verdict"], "reached", "{stdout}");
+    let outcome = json(&stdout);
+    assert_eq!(outcome["verdict"], "reached", "{stdout}");
+    // Every registered estimate was checked against the simulator's truth, in the JSON and the MCAP.
+    let (checked, covered) = (outcome["estimates_checked"].as_u64().unwrap(), outcome["estimates_covered"].as_u64().unwrap());
+    assert!(checked >= 1 && covered <= checked, "{stdout}");
 
     let recording = inhand::record::read_recording(&mcap).unwrap();
+    let recorded = recording.outcome.as_ref().expect("finished").calibration;
+    assert_eq!((recorded.checked as u64, recorded.covered as u64), (checked, covered));
+    let registered = recording.steps.iter().filter(|s| s.estimate.as_ref().is_some_and(|e| e.icp.is_some())).count();
+    assert!(checked as usize <= registered, "{checked} checked of {registered} registered estimates");
     let decisions: Vec<&str> = recording.steps.iter().map(|s| s.decision.as_str()).collect();
     let look = decisions.iter().position(|d| d.starts_with("look:")).unwrap_or_else(|| panic!("no look in {decisions:?}"));
     assert_eq!(look, 0, "the first view gives no plan: {decisions:?}");
