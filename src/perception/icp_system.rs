@@ -185,20 +185,26 @@ mod tests {
                     1 => Vector3::new(p.x + 0.01, 0.0, p.y + 0.01),
                     _ => Vector3::new(p.x + 0.01, p.y + 0.01, 0.0),
                 };
-                let a = p.cross(n);
-                let j = [a.x, a.y, a.z, n.x, n.y, n.z];
-                let mut k = 0;
-                for row in 0..6 {
-                    for col in row..6 {
-                        s[k] += j[row] * j[col];
-                        k += 1;
-                    }
-                }
-                s[SUM_COUNT] += 1.0;
-                s[SUM_W] += 1.0;
+                add_correspondence(&mut s, &p, n);
             }
         }
         s
+    }
+
+    /// Adds one exact correspondence (residual 0, weight 1) at `p` with normal `n`, rotations
+    /// about the origin.
+    fn add_correspondence(s: &mut Sums, p: &Vector3<f64>, n: &Vector3<f64>) {
+        let a = p.cross(n);
+        let j = [a.x, a.y, a.z, n.x, n.y, n.z];
+        let mut k = 0;
+        for row in 0..6 {
+            for col in row..6 {
+                s[k] += j[row] * j[col];
+                k += 1;
+            }
+        }
+        s[SUM_COUNT] += 1.0;
+        s[SUM_W] += 1.0;
     }
 
     #[test]
@@ -241,17 +247,7 @@ mod tests {
         let mut sums = [0.0; 31];
         for i in 0..100 {
             let p = Vector3::new((i % 10) as f64 * 0.01, (i / 10) as f64 * 0.01, 0.0);
-            let n = Vector3::z();
-            let a = p.cross(&n);
-            let j = [a.x, a.y, a.z, n.x, n.y, n.z];
-            let mut k = 0;
-            for row in 0..6 {
-                for col in row..6 {
-                    sums[k] += j[row] * j[col];
-                    k += 1;
-                }
-            }
-            sums[SUM_COUNT] += 1.0;
+            add_correspondence(&mut sums, &p, &Vector3::z());
         }
         let system = ReducedSystem::new(&sums, &IcpMotion::Planar { normal: Vector3::z() }.basis(), 0.05);
         assert!(system.covariance(1e-6, 1.0).is_none());

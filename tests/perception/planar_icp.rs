@@ -10,6 +10,7 @@ use inhand::perception::{
     CameraIntrinsics, FusedModel, FusionConfig, IcpConfig, IcpMotion, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, RelocaliseConfig,
     estimate_grasp, estimate_view_normals, planar_grasp, register, relocalise,
 };
+use inhand::sim::{ObjectModel, ProceduralShape};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -27,7 +28,10 @@ struct HeldView {
 
 impl HeldView {
     fn new(name: &str, axis_angle: Vector3<f64>) -> Self {
-        let mesh = ycb(name);
+        Self::of(ycb(name), axis_angle)
+    }
+
+    fn of(mesh: TriMesh, axis_angle: Vector3<f64>) -> Self {
         let extents = mesh.local_aabb().extents();
         let thinnest = (0..3).min_by(|&a, &b| extents[a].total_cmp(&extents[b])).expect("three axes");
         let normal = Vector3::ith(thinnest, 1.0);
@@ -185,6 +189,39 @@ fn the_grasp_covariance_covers_the_true_error_at_its_stated_confidence() {
     assert!(total >= 150, "{total} registrations converged");
     let fraction = inside as f64 / total as f64;
     assert!(fraction >= 0.95, "{inside} of {total} within the 99 % bound ({fraction:.3})");
+}
+
+/// The plug box (a flat box: its face fits in any in-plane pose, only its edges fix the turn)
+/// after a 1-rad turn, registered from a guess 0.1 rad short (slip) to a model fused from its
+/// first noisy view: each estimate's angle uncertainty covers its true error (3σ), or the
+/// registration is refused.
+#[test]
+fn after_a_one_radian_turn_of_the_plug_box_the_angle_sigma_covers_the_error_or_it_is_refused() {
+    let mesh = ObjectModel::procedural(ProceduralShape::PlugBox).mesh().clone();
+    let mut held = HeldView::of(mesh, Vector3::new(-1.0, 0.2, 0.1));
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let before = held.object_in_camera.inverse();
+    let mut fused = FusedModel::new(FusionConfig::default()).expect("a valid configuration");
+    fused.integrate(&held.view(&before, Some(&mut rng)).transformed(&before)).expect("fuses");
+    held.target = IcpTarget::new(&fused.to_cloud().expect("points"), &IcpTargetConfig::default()).expect("indexes");
+    let plane = held.plane();
+    let closing = UnitQuaternion::rotation_between(&Vector3::z(), &held.normal).unwrap_or_else(UnitQuaternion::identity);
+    let fingertip_in_camera = held.object_in_camera * Translation3::from(held.contact.coords) * closing;
+    let truth = held.slid([0.0, 0.0], 1.0);
+    let guess = held.slid([0.0, 0.0], 0.9);
+    let (true_grasp, _) = planar_grasp(&(fingertip_in_camera.inverse() * truth.inverse()), &plane);
+    let mut trusted = 0;
+    for _ in 0..8 {
+        let result = held.register(&held.view(&truth, Some(&mut rng)), &guess);
+        if result.status != IcpStatus::Converged {
+            continue;
+        }
+        trusted += 1;
+        let estimate = estimate_grasp(&result.target_from_source.inverse(), &fingertip_in_camera, &plane, &result);
+        let error = inhand::geometry::wrap_angle(estimate.grasp.angle - true_grasp.angle).abs();
+        assert!(error <= 3.0 * estimate.angle_sigma_rad, "angle error {error} rad against σ {} rad", estimate.angle_sigma_rad);
+    }
+    assert!(trusted >= 1, "no registration was trusted");
 }
 
 /// A jump of 5 cm along the finger: the local registration from the old pose is not trusted, the
