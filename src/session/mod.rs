@@ -28,6 +28,7 @@ mod decide;
 mod estimator;
 mod hypotheses;
 mod motion_gate;
+mod outcome;
 mod planning;
 mod reach;
 mod recorded_arms;

@@ -6,6 +6,7 @@ use super::estimator::{Estimate, GraspEstimator, Observation, RobotView};
 use super::robot_bodies::gripper_bodies;
 use super::source::{DepthSource, GroundTruth};
 use super::decide;
+use super::outcome;
 use super::recorded_arms::{robot_state, RecordedArms};
 use super::task::{predicted_object_in_fingertip, Task};
 use super::planning::LoopPlanning;
@@ -129,6 +130,14 @@ impl Session<'_> {
         let initial = self.task.initial_object_in_fingertip;
         let verdict = if self.config.open_loop { self.run_open_loop(&initial)? } else { self.run_closed_loop(&initial)? };
         Ok(self.outcome(verdict, seed))
+    }
+
+    /// The session's result ([`outcome::session_outcome`]).
+    fn outcome(&self, verdict: Verdict, seed: u64) -> SessionOutcome {
+        let truth = self.truth.map(|t| self.task.grasp_of(&t.object_in_fingertip()));
+        let estimate = self.last.as_ref().map(|e| e.grasp.grasp);
+        let counts = outcome::Counts { pushes: self.pushes, plans: self.plans, calibration: self.calibration };
+        outcome::session_outcome(self.task, truth, estimate, counts, verdict, seed)
     }
 
     fn run_closed_loop(&mut self, initial: &Pose) -> Result<Verdict> {
@@ -299,18 +308,11 @@ impl Session<'_> {
         Ok(Seen::Stop(Verdict::PerceptionFailed))
     }
 
-    /// Counts a registered estimate against the simulator's truth (the grasp of this frame),
-    /// under the uncertainty the loop acts on: the estimate's covariance and the floors of the
-    /// systematic errors it does not see.
+    /// Counts a registered estimate against the simulator's truth of its frame.
     fn check_calibration(&mut self, estimate: &Estimate) {
         let (Some(truth), Some(_)) = (self.truth, &estimate.registration) else { return };
-        let (floor_m, floor_rad) = (self.config.min_position_uncertainty_m, self.config.min_angle_uncertainty_rad);
-        let floors = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(floor_m.powi(2), floor_m.powi(2), floor_rad.powi(2)));
-        let believed = GraspEstimate { covariance: estimate.grasp.covariance.map(|c| c + floors), ..estimate.grasp };
-        if let Some(covered) = believed.covers(&self.task.grasp_of(&truth.object_in_fingertip())) {
-            self.calibration.checked += 1;
-            self.calibration.covered += usize::from(covered);
-        }
+        let truth = self.task.grasp_of(&truth.object_in_fingertip());
+        outcome::count_calibration(&mut self.calibration, self.config, &estimate.grasp, &truth);
     }
 
     fn check_interrupted(&self) -> Result<()> {
@@ -468,31 +470,6 @@ impl Session<'_> {
         };
         self.step += 1;
         self.recorder.step(&record)
-    }
-
-    /// The session's result: errors of the true grasp (the simulator's, else the last
-    /// estimate's) against cd, and of the last estimate against the truth.
-    fn outcome(&self, verdict: Verdict, seed: u64) -> SessionOutcome {
-        let estimate = self.last.as_ref().map(|e| e.grasp.grasp);
-        let truth = self.truth.map(|t| self.task.grasp_of(&t.object_in_fingertip())).or(estimate);
-        let (position_error_m, angle_error_rad) = truth.map_or((f64::INFINITY, f64::INFINITY), |g| self.task.errors(&g));
-        let (estimate_error_m, estimate_error_rad) = match (estimate, truth) {
-            (Some(e), Some(t)) => ((e.contact - t.contact).norm(), crate::geometry::wrap_angle(e.angle - t.angle).abs()),
-            _ => (f64::INFINITY, f64::INFINITY),
-        };
-        let success = truth.is_some_and(|g| self.task.reached_with_margin(&g, 0.0, 0.0));
-        SessionOutcome {
-            success,
-            seed,
-            pushes_executed: self.pushes,
-            replans: self.plans.saturating_sub(1),
-            position_error_m,
-            angle_error_rad,
-            estimate_error_m,
-            estimate_error_rad,
-            verdict,
-            calibration: self.calibration,
-        }
     }
 }
 

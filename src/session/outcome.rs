@@ -1,0 +1,68 @@
+//! What a session reports about itself against the simulator's truth: the outcome (the true
+//! grasp's errors against cd, the last estimate's against the truth) and how honest the
+//! estimates' uncertainty was.
+
+use super::SessionConfig;
+use super::task::Task;
+use crate::geometry::{PlanarGrasp, wrap_angle};
+use crate::perception::GraspEstimate;
+use crate::record::{EstimateCalibration, SessionOutcome, Verdict};
+use nalgebra::{Matrix3, Vector3};
+
+/// What the loop counted.
+pub(super) struct Counts {
+    /// Pushes executed.
+    pub pushes: usize,
+    /// Plans made (the first included).
+    pub plans: usize,
+    /// The registered estimates against the truth ([`count_calibration`]).
+    pub calibration: EstimateCalibration,
+}
+
+/// The session's result: errors of the true grasp (the simulator's `truth`, else the last
+/// `estimate`) against cd, and of the last estimate against the truth.
+pub(super) fn session_outcome(
+    task: &Task,
+    truth: Option<PlanarGrasp>,
+    estimate: Option<PlanarGrasp>,
+    counts: Counts,
+    verdict: Verdict,
+    seed: u64,
+) -> SessionOutcome {
+    let truth = truth.or(estimate);
+    let (position_error_m, angle_error_rad) = truth.map_or((f64::INFINITY, f64::INFINITY), |g| task.errors(&g));
+    let (estimate_error_m, estimate_error_rad) = match (estimate, truth) {
+        (Some(e), Some(t)) => ((e.contact - t.contact).norm(), wrap_angle(e.angle - t.angle).abs()),
+        _ => (f64::INFINITY, f64::INFINITY),
+    };
+    SessionOutcome {
+        success: truth.is_some_and(|g| task.reached_with_margin(&g, 0.0, 0.0)),
+        seed,
+        pushes_executed: counts.pushes,
+        replans: counts.plans.saturating_sub(1),
+        position_error_m,
+        angle_error_rad,
+        estimate_error_m,
+        estimate_error_rad,
+        verdict,
+        calibration: counts.calibration,
+    }
+}
+
+/// Counts a registered `estimate` against the `truth` of its frame, under the uncertainty the
+/// loop acts on: the estimate's covariance and the floors of the systematic errors it does not
+/// see ([`SessionConfig::min_position_uncertainty_m`], [`SessionConfig::min_angle_uncertainty_rad`]).
+pub(super) fn count_calibration(
+    calibration: &mut EstimateCalibration,
+    config: &SessionConfig,
+    estimate: &GraspEstimate,
+    truth: &PlanarGrasp,
+) {
+    let (floor_m, floor_rad) = (config.min_position_uncertainty_m, config.min_angle_uncertainty_rad);
+    let floors = Matrix3::from_diagonal(&Vector3::new(floor_m.powi(2), floor_m.powi(2), floor_rad.powi(2)));
+    let believed = GraspEstimate { covariance: estimate.covariance.map(|c| c + floors), ..*estimate };
+    if let Some(covered) = believed.covers(truth) {
+        calibration.checked += 1;
+        calibration.covered += usize::from(covered);
+    }
+}
