@@ -81,3 +81,24 @@ fn an_object_that_leaves_the_grasp_is_reported_lost() {
     let decisions = decisions(&collected);
     assert!(decisions.last().is_some_and(|d| d.starts_with("object lost")), "{decisions:?}");
 }
+
+#[test]
+fn a_jump_far_from_the_planned_motion_is_fused_only_once_a_second_look_agrees() {
+    // Seed 0: the first push barely moves the plug box, then it slides 5 cm in the hand.
+    let (scenario, text) = scenario_with("paper_plug_box", "[faults]\njump_after_pushes = 1\njump_m = 0.05");
+    let (outcome, collected) = run(&scenario, &text, 0, false);
+    assert!(outcome.verdict != Verdict::Reached || outcome.success, "a wrong success: {outcome:?}");
+    let decisions = decisions(&collected);
+    let asked = decisions
+        .iter()
+        .position(|d| d.ends_with("looking again to confirm it"))
+        .unwrap_or_else(|| panic!("no confirming look: {decisions:?}"));
+    // Nothing was fused at the look that asked; the next registered estimate follows the jump.
+    assert!(collected.steps[asked].estimate.is_none(), "{decisions:?}");
+    let (truth, estimate) = collected.steps[asked..]
+        .windows(2)
+        .find_map(|pair| Some((pair[0].truth.clone()?, pair[1].estimate.clone().filter(|e| e.icp.is_some())?)))
+        .unwrap_or_else(|| panic!("no registered estimate after the confirming look: {decisions:?}"));
+    let error = ((estimate.grasp.contact[0] - truth.contact[0]).powi(2) + (estimate.grasp.contact[1] - truth.contact[1]).powi(2)).sqrt();
+    assert!(error < 5e-3, "the confirmed estimate is {error} m off: {decisions:?}");
+}
