@@ -79,6 +79,22 @@ impl HeldView {
         view.with_normals(normals).expect("one normal per point")
     }
 
+    /// Replaces the target by a model fused from one noisy view at the start, as a session's
+    /// first view defines it (its errors are shared by every registration to it).
+    fn model_from_first_view(&mut self, rng: &mut ChaCha8Rng) {
+        let before = self.object_in_camera.inverse();
+        let mut fused = FusedModel::new(FusionConfig::default()).expect("a valid configuration");
+        fused.integrate(&self.view(&before, Some(rng)).transformed(&before)).expect("fuses");
+        self.target = IcpTarget::new(&fused.to_cloud().expect("points"), &IcpTargetConfig::default()).expect("indexes");
+    }
+
+    /// The fingertip frame F in the camera at the start: at the contact, its closing axis z_F
+    /// along the plane's normal.
+    fn fingertip_in_camera(&self) -> Pose {
+        let closing = UnitQuaternion::rotation_between(&Vector3::z(), &self.normal).unwrap_or_else(UnitQuaternion::identity);
+        self.object_in_camera * Translation3::from(self.contact.coords) * closing
+    }
+
     /// The sliding plane through the contact.
     fn plane(&self) -> SlidingPlane {
         SlidingPlane::new(self.contact, &self.normal).expect("a plane")
@@ -162,14 +178,9 @@ fn the_grasp_covariance_covers_the_true_error_at_its_stated_confidence() {
         [("048_hammer", Vector3::new(-1.0, 0.2, 0.1)), ("006_mustard_bottle", Vector3::new(-1.2, 0.0, 0.3))]
     {
         let mut held = HeldView::new(name, axis_angle);
+        held.model_from_first_view(&mut rng);
         let before = held.object_in_camera.inverse();
-        let mut fused = FusedModel::new(FusionConfig::default()).expect("a valid configuration");
-        fused.integrate(&held.view(&before, Some(&mut rng)).transformed(&before)).expect("fuses");
-        held.target = IcpTarget::new(&fused.to_cloud().expect("points"), &IcpTargetConfig::default()).expect("indexes");
-        let plane = held.plane();
-        // The fingertip sits at the contact, its closing axis z_F along the plane's normal.
-        let closing = UnitQuaternion::rotation_between(&Vector3::z(), &held.normal).unwrap_or_else(UnitQuaternion::identity);
-        let fingertip_in_camera = held.object_in_camera * Translation3::from(held.contact.coords) * closing;
+        let (plane, fingertip_in_camera) = (held.plane(), held.fingertip_in_camera());
         for _ in 0..15 {
             let slide = [rng.random_range(-0.015..0.015), rng.random_range(-0.015..0.015)];
             let truth = held.slid(slide, rng.random_range(-8f64..8.0).to_radians());
@@ -200,13 +211,8 @@ fn after_a_one_radian_turn_of_the_plug_box_the_angle_sigma_covers_the_error_or_i
     let mesh = ObjectModel::procedural(ProceduralShape::PlugBox).mesh().clone();
     let mut held = HeldView::of(mesh, Vector3::new(-1.0, 0.2, 0.1));
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let before = held.object_in_camera.inverse();
-    let mut fused = FusedModel::new(FusionConfig::default()).expect("a valid configuration");
-    fused.integrate(&held.view(&before, Some(&mut rng)).transformed(&before)).expect("fuses");
-    held.target = IcpTarget::new(&fused.to_cloud().expect("points"), &IcpTargetConfig::default()).expect("indexes");
-    let plane = held.plane();
-    let closing = UnitQuaternion::rotation_between(&Vector3::z(), &held.normal).unwrap_or_else(UnitQuaternion::identity);
-    let fingertip_in_camera = held.object_in_camera * Translation3::from(held.contact.coords) * closing;
+    held.model_from_first_view(&mut rng);
+    let (plane, fingertip_in_camera) = (held.plane(), held.fingertip_in_camera());
     let truth = held.slid([0.0, 0.0], 1.0);
     let guess = held.slid([0.0, 0.0], 0.9);
     let (true_grasp, _) = planar_grasp(&(fingertip_in_camera.inverse() * truth.inverse()), &plane);
