@@ -227,6 +227,10 @@ pub struct IcpResult {
     /// variance times the inverse Gauss-Newton Hessian, inflated for correlated samples
     /// ([`IcpConfig::correlation_length_m`]). `None` when a freedom is unconstrained.
     pub covariance: Option<Matrix6<f64>>,
+    /// The motion (ω, t) the view constrains least (the smallest eigenvalue of the reduced
+    /// normal matrix; ω times `span_m` and t together of unit norm): what a `Degenerate` status
+    /// could not observe.
+    pub weakest_motion: Option<Vector6<f64>>,
 }
 
 /// Registers `source` to `target` starting from `initial_target_from_source` (the controller's
@@ -273,6 +277,7 @@ pub fn register(
     let rmse = if inliers > 0 { (sums[SUM_R2] / inliers as f64).sqrt() } else { 0.0 };
     let system = ReducedSystem::new(&sums, &basis, span);
     let conditioning = system.conditioning();
+    let weakest_motion = system.weakest_motion();
     let variance = sums[SUM_WR2] / (sums[SUM_W] - basis.len() as f64).max(1.0);
     let inflation = inliers as f64 / independent_samples(points, &matches, &pose, config.correlation_length_m).max(1) as f64;
     let covariance = system.covariance(variance, inflation.max(1.0));
@@ -297,6 +302,7 @@ pub fn register(
         span_m: span,
         centroid,
         covariance,
+        weakest_motion,
     })
 }
 

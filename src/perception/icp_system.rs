@@ -123,6 +123,19 @@ impl ReducedSystem {
         if max <= 0.0 || max.is_nan() { 0.0 } else { (eigen.min() / max).max(0.0) }
     }
 
+    /// The least constrained allowed motion: the eigenvector of H_r's smallest eigenvalue, mapped
+    /// back through Bₛ (a unit step in the scaled coordinates: a rotation part times the span
+    /// and a translation part have unit norm together).
+    pub(super) fn weakest_motion(&self) -> Option<Vector6<f64>> {
+        if !self.usable() {
+            return None;
+        }
+        let eigen = self.hessian.clone().symmetric_eigen();
+        let weakest = eigen.eigenvectors.column(eigen.eigenvalues.imin()).into_owned();
+        let motion = self.expand(&weakest);
+        motion.iter().all(|v| v.is_finite()).then_some(motion)
+    }
+
     /// The covariance of δ (unscaled, 6×6, zero outside the freedoms): the residual variance
     /// `variance` times H_r⁻¹ mapped back through Bₛ, times `inflation` (correlated samples count
     /// less, see [`super::IcpConfig::correlation_length_m`]). `None` when a freedom is

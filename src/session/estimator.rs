@@ -295,10 +295,8 @@ impl GraspEstimator {
             chosen = most_plausible(&pool, &expected_world);
         }
         let Some(result) = chosen else {
-            let status = results.first().map_or("no guess".to_string(), |r| format!("{:?}", r.status));
-            return Ok(Observation::Failed(format!(
-                "registration not trusted ({status}), nor found by a search of the sliding plane"
-            )));
+            let why = results.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no guess".into(), |r| self.refusal(r));
+            return Ok(Observation::Failed(format!("registration not trusted ({why}), nor found by a search of the sliding plane")));
         };
         if !plausible(&result) {
             // Confident and far from any plausible motion: trusted only when a second look agrees.
@@ -316,6 +314,34 @@ impl GraspEstimator {
         self.unconfirmed = None;
         let object_in_world = result.target_from_source.inverse();
         self.fuse(&view_world, (frame, depth), object_in_world, robot, Some(result))
+    }
+
+    /// Why a registration is not trusted, in the sliding plane's terms.
+    fn refusal(&self, r: &IcpResult) -> String {
+        let icp = &self.config.icp;
+        match r.status {
+            IcpStatus::Converged => "converged".into(),
+            IcpStatus::NotConverged => format!("NotConverged: still moving after {} iterations", r.iterations),
+            IcpStatus::InsufficientOverlap => format!(
+                "InsufficientOverlap: {} points, {:.2} of the view, matched the model; {} and {:.2} needed",
+                r.inliers, r.inlier_ratio, icp.min_inliers, icp.min_inlier_ratio
+            ),
+            IcpStatus::Degenerate => {
+                let what = r.weakest_motion.map_or("a motion".to_string(), |m| {
+                    let turn = Vector3::new(m[0], m[1], m[2]).dot(&self.plane.normal()) * r.span_m;
+                    let (ex, ey) = self.plane.axes();
+                    let t = Vector3::new(m[3], m[4], m[5]);
+                    let slide = nalgebra::Vector2::new(t.dot(&ex), t.dot(&ey));
+                    if turn.abs() >= slide.norm() {
+                        "the turn about the closing axis".to_string()
+                    } else {
+                        let u = slide / slide.norm();
+                        format!("the slide along ({:+.2}, {:+.2}) in the sliding plane", u.x, u.y)
+                    }
+                });
+                format!("Degenerate: the view does not constrain {what} (conditioning {:.1e} < {:.1e})", r.conditioning, icp.min_conditioning)
+            }
+        }
     }
 
     /// Registers a view on the grasp's own freedoms (the slide and turn in the sliding plane);
@@ -415,5 +441,30 @@ fn exact_registration(points: usize) -> IcpResult {
         span_m: 1.0,
         centroid: nalgebra::Point3::origin(),
         covariance: Some(nalgebra::Matrix6::zeros()),
+        weakest_motion: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Point3, Vector6};
+
+    #[test]
+    fn a_refused_registration_says_what_the_view_did_not_constrain() {
+        let plane = SlidingPlane::new(Point3::origin(), &Vector3::z()).expect("a plane");
+        let (ex, _) = plane.axes();
+        let estimator = GraspEstimator::new(PerceptionConfig::default(), plane).expect("a valid configuration");
+        let mut result = exact_registration(400);
+        result.status = IcpStatus::Degenerate;
+        result.conditioning = 1e-5;
+        result.weakest_motion = Some(Vector6::new(0.0, 0.0, 0.0, ex.x, ex.y, ex.z));
+        let why = estimator.refusal(&result);
+        assert!(why.contains("the slide along (+1.00, +0.00) in the sliding plane"), "{why}");
+        result.weakest_motion = Some(Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0));
+        assert!(estimator.refusal(&result).contains("the turn about the closing axis"));
+        result.status = IcpStatus::InsufficientOverlap;
+        result.inlier_ratio = 0.2;
+        assert!(estimator.refusal(&result).contains("0.20 of the view"), "{}", estimator.refusal(&result));
     }
 }

@@ -57,6 +57,7 @@ mod tests {
             span_m: 0.1,
             centroid: nalgebra::Point3::origin(),
             covariance: None,
+            weakest_motion: None,
         }
     }
 

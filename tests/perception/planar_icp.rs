@@ -151,6 +151,8 @@ fn planar_icp_refuses_a_slide_along_a_cylinder_axis_in_its_plane() {
         .expect("a valid configuration");
     assert_eq!(result.status, IcpStatus::Degenerate, "{result:?}");
     assert!(result.covariance.is_none(), "an unobservable slide has no bounded covariance: {result:?}");
+    let weakest = result.weakest_motion.expect("a least constrained motion");
+    assert!(weakest[4].abs() > 0.99, "the unobservable motion is the slide along the axis (y): {weakest:?}");
 }
 
 #[test]
