@@ -41,8 +41,8 @@ pub struct CameraConfig {
     pub noise: DepthNoise,
     /// How far the true camera sits from its calibrated pose (the one perception is told),
     /// metres, in a direction drawn from the seed. 0.002 is a good hand-eye calibration; the
-    /// default is 0 until the grasp estimate recovers from a large slip under such an error (a
-    /// 5 cm jump is then registered 4 cm off: the jump fault test fails).
+    /// default is 0 for now (with 0.002 and 0.3° as defaults, four session tests fail:
+    /// docs/running.md).
     pub calibration_error_m: f64,
     /// How far the true camera is turned from its calibrated orientation, degrees (0.3 after a
     /// good calibration; default 0, as above).
