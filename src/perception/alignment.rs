@@ -7,6 +7,7 @@
 //! model point within the radius, or one facing away, at the kernel's ceiling 1.
 
 use super::IcpTarget;
+use super::icp::find_match;
 use crate::cloud::PointCloud;
 use crate::geometry::Pose;
 use rayon::prelude::*;
@@ -40,16 +41,15 @@ pub fn alignment_costs(
                 .enumerate()
                 .map(|(i, p)| {
                     let moved = pose * p;
-                    let Some(hit) = index.nearest_within(&moved, radius_m, hint).and_then(|(slot, _)| {
-                        hint = slot;
-                        index.point(slot)
-                    }) else {
+                    let moved_normal = normals.map(|n| pose.rotation * n[i]);
+                    let Some(found) = find_match(index, &moved, moved_normal, (radius_m, min_cosine), hint) else {
                         return 1.0;
                     };
-                    if normals.is_some_and(|n| (pose.rotation * n[i]).dot(&hit.normal) < min_cosine) {
+                    hint = found.slot;
+                    if !found.faces_alike {
                         return 1.0;
                     }
-                    let r = hit.normal.dot(&(moved - hit.point));
+                    let r = found.residual(&moved);
                     r * r / (s2 + r * r)
                 })
                 .sum();

@@ -19,7 +19,7 @@
 //! estimate is (`IcpResult::covariance`, from the Gauss-Newton Hessian).
 
 use super::icp_system::{IcpMotion, ReducedSystem, SUM_COUNT, SUM_R2, SUM_W, SUM_WR2, Sums};
-use super::voxel_index::VoxelIndex;
+use super::voxel_index::{IndexedPoint, VoxelIndex};
 use crate::cloud::{PointCloud, estimate_normals, voxel_downsample};
 use crate::geometry::Pose;
 use crate::{Error, Result};
@@ -383,21 +383,14 @@ impl Stage<'_> {
                 let mut s = [0.0; 31];
                 for (offset, (p, previous)) in chunk.iter().zip(chunk_matches.iter_mut()).enumerate() {
                     let moved = pose * p;
-                    let found = self.index.nearest_within(&moved, self.radius, *previous);
-                    let Some((slot, hit)) = found.and_then(|(slot, _)| Some((slot, self.index.point(slot)?))) else {
+                    let moved_normal = source_normals.map(|normals| pose.rotation * normals[chunk_index * CHUNK + offset]);
+                    let found = find_match(self.index, &moved, moved_normal, (self.radius, self.min_normal_cosine), *previous);
+                    let Some(found) = found.filter(|m| m.faces_alike) else {
                         *previous = u32::MAX;
                         continue;
                     };
-                    let n = hit.normal;
-                    let compatible = source_normals
-                        .is_none_or(|normals| (pose.rotation * normals[chunk_index * CHUNK + offset]).dot(&n) >= self.min_normal_cosine);
-                    if !compatible {
-                        // A thin wall's other side: not this point's surface.
-                        *previous = u32::MAX;
-                        continue;
-                    }
-                    *previous = slot;
-                    let r = n.dot(&(moved - hit.point));
+                    *previous = found.slot;
+                    let (n, r) = (found.point.normal, found.residual(&moved));
                     let a = (moved - centroid).cross(&n);
                     let j = [a.x, a.y, a.z, n.x, n.y, n.z];
                     let denom = sigma2 + r * r;
@@ -427,6 +420,39 @@ impl Stage<'_> {
         }
         total
     }
+}
+
+/// A source point's match in a model index.
+pub(super) struct Match<'a> {
+    /// The model point's slot in the index.
+    pub(super) slot: u32,
+    /// The model point with its normal.
+    pub(super) point: &'a IndexedPoint,
+    /// Whether it faces the way the source point does (always, when the source point has no
+    /// normal): a thin wall's other side is not this point's surface.
+    pub(super) faces_alike: bool,
+}
+
+impl Match<'_> {
+    /// The point-to-plane residual of `moved` (the source point, moved) against the match.
+    pub(super) fn residual(&self, moved: &Point3<f64>) -> f64 {
+        self.point.normal.dot(&(moved - self.point.point))
+    }
+}
+
+/// The nearest model point within `radius` of `moved` (searched from `hint`, a slot or
+/// `u32::MAX`), and whether its normal and `moved_normal` are within `min_normal_cosine`.
+pub(super) fn find_match<'a>(
+    index: &'a VoxelIndex,
+    moved: &Point3<f64>,
+    moved_normal: Option<Vector3<f64>>,
+    (radius, min_normal_cosine): (f64, f64),
+    hint: u32,
+) -> Option<Match<'a>> {
+    let (slot, _) = index.nearest_within(moved, radius, hint)?;
+    let point = index.point(slot)?;
+    let faces_alike = moved_normal.is_none_or(|n| n.dot(&point.normal) >= min_normal_cosine);
+    Some(Match { slot, point, faces_alike })
 }
 
 /// The moved points' centroid and their RMS distance from it, metres (at least a micrometre).

@@ -265,12 +265,11 @@ impl GraspEstimator {
         for guess in guesses {
             let guess_world = robot.fingertip_in_world * guess;
             let result = self.register_grasp(&view_world, target, &guess_world.inverse())?;
-            let sigma_m = result.covariance.map(|c| c.fixed_view::<3, 3>(3, 3).symmetric_eigenvalues().max().sqrt());
-            tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, ?sigma_m, conditioning = result.conditioning, view = view_world.len(), "registration from a guess");
+            tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, conditioning = result.conditioning, view = view_world.len(), "registration from a guess");
             results.push(result);
         }
         let expected_world = robot.fingertip_in_world * expected_object_in_fingertip;
-        let predicted = planar_grasp(expected_object_in_fingertip, &self.plane).0;
+        let (predicted, contact) = planar_grasp(expected_object_in_fingertip, &self.plane);
         let before = self.last_grasp.unwrap_or(predicted);
         let gate = self.config.motion_gate;
         let estimate_of = |r: &IcpResult| estimate_grasp(&r.target_from_source.inverse(), &robot.fingertip_in_world, &self.plane, r);
@@ -279,7 +278,6 @@ impl GraspEstimator {
         if !chosen.as_ref().is_some_and(plausible) {
             // Nothing near the expected poses explains the view plausibly: search the whole
             // plane around them too (the object may have jumped, or the fit found a wrong minimum).
-            let contact = planar_grasp(expected_object_in_fingertip, &self.plane).1;
             let found = relocalise(
                 &view_world,
                 target,
@@ -299,21 +297,28 @@ impl GraspEstimator {
             return Ok(Observation::Failed(format!("registration not trusted ({why}), nor found by a search of the sliding plane")));
         };
         if !plausible(&result) {
-            // Confident and far from any plausible motion: trusted only when a second look agrees.
-            let estimate = estimate_of(&result);
-            let confirmed = self.unconfirmed.take().is_some_and(|first| gate.agree(&first, &estimate));
-            if !confirmed {
-                let why = format!(
-                    "the registered grasp ({:+.4}, {:+.4}) m, {:+.3} rad is far from the planned motion's ({:+.4}, {:+.4}) m, {:+.3} rad: looking again to confirm it",
-                    estimate.grasp.contact.x, estimate.grasp.contact.y, estimate.grasp.angle, predicted.contact.x, predicted.contact.y, predicted.angle
-                );
-                self.unconfirmed = Some(estimate);
-                return Ok(Observation::Unconfirmed(why));
+            if let Some(unconfirmed) = self.await_confirmation(estimate_of(&result), &predicted) {
+                return Ok(unconfirmed);
             }
         }
         self.unconfirmed = None;
         let object_in_world = result.target_from_source.inverse();
         self.fuse(&view_world, (frame, depth), object_in_world, robot, Some(result))
+    }
+
+    /// A registered grasp confident and far from any plausible motion is trusted only when a
+    /// second look agrees with it ([`MotionGate::agree`]): `None` when the look before did,
+    /// otherwise the observation that asks for the next look (the estimate is kept for it).
+    fn await_confirmation(&mut self, estimate: GraspEstimate, predicted: &PlanarGrasp) -> Option<Observation> {
+        if self.unconfirmed.take().is_some_and(|first| self.config.motion_gate.agree(&first, &estimate)) {
+            return None;
+        }
+        let why = format!(
+            "the registered grasp ({:+.4}, {:+.4}) m, {:+.3} rad is far from the planned motion's ({:+.4}, {:+.4}) m, {:+.3} rad: looking again to confirm it",
+            estimate.grasp.contact.x, estimate.grasp.contact.y, estimate.grasp.angle, predicted.contact.x, predicted.contact.y, predicted.angle
+        );
+        self.unconfirmed = Some(estimate);
+        Some(Observation::Unconfirmed(why))
     }
 
     /// Why a registration is not trusted, in the sliding plane's terms.
