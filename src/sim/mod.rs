@@ -67,7 +67,9 @@
 //! says so. A push can never slide the finger off the object.
 //!
 //! For the guarded approach, [`World::pusher_contact`] and [`World::pusher_distance`] query the
-//! tip box against the object, and each [`PusherStepReport`] carries the contact (point on the
+//! tip box against the object (within an episode, against its nominal pose: a pusher pressing an
+//! object that slips ahead of it still reads the contact, so the guarded approach stops at the
+//! onset instead of driving the object on unseen), and each [`PusherStepReport`] carries the contact (point on the
 //! object, outward normal, distance, world frame) where the pusher first touched during the step.
 //! A pressing step on the 16k-triangle YCB hammer costs about 0.65 ms in release (`benches/sim.rs`).
 //!

@@ -211,17 +211,31 @@ impl World {
     }
 
     /// The pusher's contact with the object (world frame) when the tip box is within `prediction`
-    /// metres of it (or penetrating), for the guarded approach.
+    /// metres of it (or penetrating), for the guarded approach: what a contact sensor on the
+    /// pusher reads. While a push episode lasts it is judged against the object the push model
+    /// presses ([`Self::pressed_object_in_world`]): the pusher is pushing it, so it is in contact,
+    /// even when the slip has carried the actual object a little ahead of the pusher.
     pub fn pusher_contact(&self, prediction: f64) -> Option<PusherContact> {
         let (tip, tip_in_pusher) = self.config.gripper.pusher_tip();
-        tip_contact(&tip, &(self.pusher_in_world * tip_in_pusher), self.object.mesh(), &self.object_in_world(), prediction)
+        let object = self.pressed_object_in_world();
+        tip_contact(&tip, &(self.pusher_in_world * tip_in_pusher), self.object.mesh(), &object, prediction)
     }
 
-    /// The distance from the pusher's tip box to the object, metres (0 when they intersect).
+    /// The distance from the pusher's tip box to the object, metres (0 when they intersect),
+    /// judged like [`Self::pusher_contact`].
     pub fn pusher_distance(&self) -> f64 {
         let (tip, tip_in_pusher) = self.config.gripper.pusher_tip();
-        query::distance(&(self.pusher_in_world * tip_in_pusher), &tip, &self.object_in_world(), self.object.mesh())
+        query::distance(&(self.pusher_in_world * tip_in_pusher), &tip, &self.pressed_object_in_world(), self.object.mesh())
             .unwrap_or(f64::INFINITY)
+    }
+
+    /// The object as the pusher meets it: during a push episode its nominal (error-free) pose,
+    /// which the push model keeps against the pusher; otherwise the object itself.
+    fn pressed_object_in_world(&self) -> Pose {
+        match (&self.episode, self.faults.released) {
+            (Some(episode), None) => self.fingertip_in_world * episode.nominal_object_in_fingertip,
+            _ => self.object_in_world(),
+        }
     }
 
     /// Moves the pusher to `new_pusher_in_world`, the grasping gripper staying where it is. See

@@ -113,6 +113,31 @@ fn approach_from_a_distance_moves_the_object_only_by_the_in_contact_part() {
     assert!((p.x + expected).abs() < 1e-6, "contact moved {} instead of {expected}", -p.x);
 }
 
+#[test]
+fn a_pusher_pressing_an_object_that_slips_ahead_of_it_still_reads_the_contact() {
+    // A large slip: some seeds give pushes that carry the object further than the pusher. The
+    // pusher is still pushing it, so the guarded approach's contact sensor must say so at every
+    // pressing step; otherwise the approach would drive the object on without knowing.
+    let config = SimConfig { slip: 0.6, coupling_rad_per_m: 0.0, coupling_m_per_rad: 0.0, ..SimConfig::default() };
+    let sensed = config.contact_tolerance + 1e-6;
+    let mut overshoots = 0;
+    for seed in 0..40 {
+        let mut world = box_world(SimConfig { seed, ..config.clone() }, pusher_on_minus_x_face());
+        let start = world.pusher_in_world();
+        let mut read_every_step = true;
+        for i in 1..=10 {
+            let report = world.move_pusher(inhand::nalgebra::Translation3::new(0.003 * i as f64, 0.0, 0.0) * start);
+            read_every_step &= report.pressing && world.pusher_contact(sensed).is_some();
+        }
+        if -world.contact_in_object().x < 0.033 {
+            continue; // the object did not outrun the pusher by a millimetre
+        }
+        overshoots += 1;
+        assert!(read_every_step, "seed {seed}: the pusher pushed the object without reading a contact");
+    }
+    assert!(overshoots >= 5, "only {overshoots} overshooting pushes in 40 seeds");
+}
+
 fn translational_push_outcome(seed: u64, steps: usize, config: &SimConfig) -> World {
     let mut world = box_world(SimConfig { seed, ..config.clone() }, pusher_on_minus_x_face());
     translate_in_steps(&mut world, Vector3::new(0.03, 0.0, 0.0), steps);
