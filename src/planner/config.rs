@@ -41,6 +41,13 @@ pub struct PlannerConfig {
     /// Cell size of the planar maps of the slice and the object's footprint, metres (coarsened
     /// automatically for sparse clouds).
     pub grid_resolution: f64,
+    /// How far beyond the object's top surface (into the object, along z̃) the pusher's tip meets
+    /// a face that is known only from the footprint's border (no face points with normals seen
+    /// there, as from a camera above a thin tool), metres. The top surface seen at that border
+    /// is where the face starts, but nothing says how far it goes on: a push at the top's own
+    /// height only grazes its edge, a tip face a few millimetres beyond it meets the face
+    /// whatever the object's thickness.
+    pub footprint_push_depth: f64,
 }
 
 impl Default for PlannerConfig {
@@ -60,6 +67,7 @@ impl Default for PlannerConfig {
             gripper_clearance: 0.015,
             pusher_side: None,
             grid_resolution: 0.002,
+            footprint_push_depth: 0.004,
         }
     }
 }
@@ -87,8 +95,10 @@ impl PlannerConfig {
                 return Err(Error::InvalidConfig(format!("planner.{name} = {value} must be in [0, 1]")));
             }
         }
-        if !(self.gripper_clearance.is_finite() && self.gripper_clearance >= 0.0) {
-            return Err(Error::InvalidConfig("planner.gripper_clearance must be ≥ 0".into()));
+        for (name, value) in [("gripper_clearance", self.gripper_clearance), ("footprint_push_depth", self.footprint_push_depth)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(Error::InvalidConfig(format!("planner.{name} = {value} must be ≥ 0")));
+            }
         }
         if self.r_delta > std::f64::consts::PI {
             return Err(Error::InvalidConfig("planner.r_delta must be at most π".into()));

@@ -158,7 +158,7 @@ impl Planner {
 
     /// The slice of kept index `i` through `contact`, reading the observed space when known.
     fn slice(&self, i: usize, contact: &Point3<f64>) -> Slice<'_> {
-        let slice = Slice::new(&self.indices[i], contact, self.config.epsilon);
+        let slice = Slice::new(&self.indices[i], contact, self.config.epsilon, self.config.footprint_push_depth);
         match self.read_space() {
             Some(space) => slice.observing(space),
             None => slice,

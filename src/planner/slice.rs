@@ -15,7 +15,7 @@
 //! space lies just beyond it (module `observed`).
 
 use super::explain::Rule;
-use super::index::SliceIndex;
+use super::index::{BorderSurface, SliceIndex};
 use super::observed::{ObservedSpace, EDGE_GAP};
 use super::Coverage;
 use nalgebra::{Point3, Vector2};
@@ -76,6 +76,8 @@ pub struct Slice<'a> {
     /// h of p̃0.
     base_height: f64,
     epsilon: f64,
+    /// The height pushed at a face known only from the footprint (`PlannerConfig::footprint_push_depth`).
+    footprint_push_depth: f64,
     /// A disc (centre, radius; plane frame) assumed to be on the object although unseen: the goal
     /// area when P_d = ∅ in a partial view (section III-D).
     assumed_free: Option<(Vector2<f64>, f64)>,
@@ -92,8 +94,9 @@ pub struct Slice<'a> {
 }
 
 impl<'a> Slice<'a> {
-    /// The slice of `index` through p̃0 (object frame) with the sliding area's half-thickness ε.
-    pub(super) fn new(index: &'a SliceIndex, contact: &Point3<f64>, epsilon: f64) -> Self {
+    /// The slice of `index` through p̃0 (object frame) with the sliding area's half-thickness ε,
+    /// pushing faces known only from the footprint at `footprint_push_depth` below the plane.
+    pub(super) fn new(index: &'a SliceIndex, contact: &Point3<f64>, epsilon: f64, footprint_push_depth: f64) -> Self {
         let (offset, base_height) = index.canonical(contact);
         let n = index.grid().len();
         Self {
@@ -101,6 +104,7 @@ impl<'a> Slice<'a> {
             offset,
             base_height,
             epsilon,
+            footprint_push_depth,
             assumed_free: None,
             space: None,
             plane_free: vec![Cell::new(UNKNOWN); n],
@@ -325,12 +329,26 @@ impl<'a> Slice<'a> {
         (1..=probes).any(|k| self.observed_free(&(at + normal * (k as f64 * step))))
     }
 
-    /// The outward normal of the surface pushed at a border point `at`, and the height of that
-    /// surface above the plane (the contact's height where only the footprint is known); `None`
-    /// at corners and away from the border.
+    /// The outward normal of the surface pushed at a border point `at`, and the height to push it
+    /// at, along z̃ from the plane: the face's mean height, or `footprint_push_depth` where only
+    /// the footprint is known; `None` at corners and away from the border.
     pub fn surface_at(&self, at: &Vector2<f64>) -> Option<(Vector2<f64>, f64)> {
-        let surface = self.index.surface(self.cell_of(at)?)?;
-        Some((surface.normal, surface.height.map_or(0.0, |h| h - self.base_height)))
+        let c = self.cell_of(at)?;
+        let surface = self.index.surface(c)?;
+        Some((surface.normal, self.push_height(c, &surface)))
+    }
+
+    /// The height along z̃ from the plane at which the pusher meets the face at border cell `c`:
+    /// the face's mean height, or, where only the footprint is known, `footprint_push_depth`
+    /// beyond the object's top there (the lowest height of the points in and around the cell:
+    /// the surface nearest the finger's side, which need not be the sliding plane's).
+    fn push_height(&self, c: usize, surface: &BorderSurface) -> f64 {
+        if let Some(h) = surface.height {
+            return h - self.base_height;
+        }
+        let top = self.square(c).flatten().map(|d| self.index.min_height(d)).fold(f64::INFINITY, f64::min);
+        let top = if top.is_finite() { top - self.base_height } else { 0.0 };
+        top + self.footprint_push_depth
     }
 
     /// The footprint's border where it has a surface (and, with an observed space, observed free
@@ -340,7 +358,7 @@ impl<'a> Slice<'a> {
             let surface = self.index.surface(c)?;
             let point = self.center(c);
             self.seen_beyond(&point, &surface.normal)
-                .then(|| (point, surface.normal, surface.height.map_or(0.0, |h| h - self.base_height)))
+                .then(|| (point, surface.normal, self.push_height(c, &surface)))
         })
     }
 }

@@ -6,5 +6,6 @@ mod observed;
 mod oracle;
 mod paper_cases;
 mod properties;
+mod push_height;
 mod rules;
 mod tolerance;
