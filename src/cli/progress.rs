@@ -6,26 +6,18 @@ use crate::perception::DepthFrame;
 use crate::record::{Recorder, RobotState, SessionInfo, SessionOutcome, StepRecord};
 use crate::Result;
 use indicatif::{ProgressBar, ProgressStyle};
-use std::cell::RefCell;
-use std::rc::Rc;
 
-/// A spinner that shows each cycle's decision, keeping the last one (a verdict's reason).
+/// A spinner that shows each cycle's decision.
 #[derive(Debug)]
 pub(super) struct Progress {
     bar: ProgressBar,
-    last_decision: Rc<RefCell<String>>,
 }
 
 impl Progress {
     pub(super) fn new(quiet: bool) -> Self {
         let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new_spinner() };
         bar.set_style(ProgressStyle::with_template("{spinner} {elapsed} {msg}").unwrap_or_else(|_| ProgressStyle::default_spinner()));
-        Self { bar, last_decision: Rc::default() }
-    }
-
-    /// The last step's decision, as the session goes on (empty before the first step).
-    pub(super) fn last_decision(&self) -> Rc<RefCell<String>> {
-        self.last_decision.clone()
+        Self { bar }
     }
 }
 
@@ -49,7 +41,6 @@ impl Recorder for Progress {
             format!(" estimate ({:+.4}, {:+.4}) m {:+.3} rad", e.grasp.contact[0], e.grasp.contact[1], e.grasp.angle)
         });
         self.bar.set_message(format!("step {}:{estimate}: {}", record.step, record.decision));
-        self.last_decision.replace(record.decision.clone());
         Ok(())
     }
     fn finish(&mut self, outcome: &SessionOutcome) -> Result<()> {

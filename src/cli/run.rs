@@ -44,9 +44,10 @@ pub(super) fn run(args: &RunArgs, interrupted: std::sync::Arc<std::sync::atomic:
         interrupted: Some(interrupted),
     };
     let mut recorders = Recorders::none();
-    let progress = Progress::new(args.json);
-    let last_decision = progress.last_decision();
-    recorders.push(Box::new(progress));
+    let last = crate::record::LastDecision::new();
+    let last_decision = last.handle();
+    recorders.push(Box::new(Progress::new(args.json)));
+    recorders.push(Box::new(last));
     super::recordings::add(&mut recorders, &args.rerun, args.mcap.as_deref())?;
     let outcome = run_simulated(&scenario, &run, &mut recorders)?;
     // A session that ends otherwise than reached says why: its last decision.

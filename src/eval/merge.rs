@@ -68,14 +68,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path, pool: &rayon::ThreadPool) -> Result<M
         ));
     }
 
-    let mut found: HashMap<RunKey, std::result::Result<SessionOutcome, String>> = HashMap::new();
+    let mut found: HashMap<RunKey, (std::result::Result<SessionOutcome, String>, Option<String>)> = HashMap::new();
     for dir in dirs {
         let path = dir.join("runs.json");
         let json: Value = serde_json::from_str(&crate::files::read_text(&path, crate::files::MAX_REPORT_BYTES, "an evaluation's runs")?).map_err(|e| Error::file(&path, format!("not JSON: {e}")))?;
         let runs = json["runs"].as_array().ok_or_else(|| Error::file(&path, "no `runs` list"))?;
         for (i, run) in runs.iter().enumerate() {
             let (key, outcome) = run_from_json(run).map_err(|e| Error::file(&path, format!("run {i}: {e}")))?;
-            if found.insert(key.clone(), outcome).is_some() {
+            let why = run["why"].as_str().map(str::to_string);
+            if found.insert(key.clone(), (outcome, why)).is_some() {
                 return Err(Error::file(&path, format!("run {key:?} is in two parts")));
             }
         }
@@ -85,7 +86,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, pool: &rayon::ThreadPool) -> Result<M
     for spec in &prepared.specs {
         let key = (prepared.objects[spec.object].name.clone(), spec.task, spec.slip.to_bits(), spec.seed, spec.mode.as_str());
         match found.remove(&key) {
-            Some(outcome) => runs.push(RunRecord { spec: spec.clone(), outcome }),
+            Some((outcome, why)) => runs.push(RunRecord { spec: spec.clone(), outcome, why }),
             None => {
                 first_missing.get_or_insert(key);
             }

@@ -71,7 +71,7 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
         let _ = writeln!(md, "| {} | {} |", mode.label(), verdicts.join(", "));
     }
     let _ = writeln!(md, "\n## Why the runs failed\n");
-    let _ = writeln!(md, "`no_plan_at_start`: no plan before the first push (first view and every look); `no_plan_part_way`: none after some pushes; `registration`: no trusted estimate in a row of looks; `push_budget`: `max_pushes`; `false_reached`: the loop said reached while the true grasp was not.\n");
+    let _ = writeln!(md, "`no_plan_at_start`: no plan before the first push (first view and every look); `no_plan_part_way`: none after some pushes; `unreachable_push`: the pushing arm reached none of the push points planned in turn; `missed_contact`: the pusher found no object in several pushes in a row; `registration`: no trusted estimate in a row of looks; `push_budget`: `max_pushes`; `false_reached`: the loop said reached while the true grasp was not.\n");
     let _ = writeln!(md, "| mode | causes | false reached |\n|---|---|---|");
     for (mode, stats) in Mode::BOTH.iter().zip(&summary.overall) {
         let causes: Vec<String> = stats.failures.iter().map(|(cause, n)| format!("{cause} {n}")).collect();
@@ -168,6 +168,9 @@ pub fn runs_json(objects: &[EvalObject], runs: &[RunRecord]) -> Value {
                 map.insert("task_translation_m".into(), json!(task.translation_m()));
                 map.insert("task_rotation_rad".into(), json!(task.rotation_rad()));
                 map.insert("scenario_file".into(), json!(spec.scenario_file.display().to_string()));
+                if let Some(why) = &record.why {
+                    map.insert("why".into(), json!(why));
+                }
             }
             fields
         })

@@ -1,7 +1,7 @@
 //! The evaluation's runs: every task of every object at every slip level and seed, closed loop
 //! and open loop, run in parallel, each a simulated session like `inhand run`.
 
-use crate::record::{Recorders, SessionOutcome};
+use crate::record::{LastDecision, Recorders, SessionOutcome, Verdict};
 use crate::scenario::Scenario;
 use crate::session::{run_simulated, SimulatedRun};
 use rayon::prelude::*;
@@ -65,6 +65,9 @@ pub struct RunRecord {
     pub spec: RunSpec,
     /// How the session ended, or why it could not run.
     pub outcome: Result<SessionOutcome, String>,
+    /// Why a session that ended otherwise than `reached` ended so: its last decision (for a
+    /// `no_plan`, the planner's explanation or the loop's own reason).
+    pub why: Option<String>,
 }
 
 impl RunRecord {
@@ -92,11 +95,11 @@ pub fn run_all(
                 if interrupted.load(Ordering::SeqCst) {
                     return None;
                 }
-                let outcome = run_one(spec, max_pushes, interrupted);
+                let (outcome, why) = run_one(spec, max_pushes, interrupted);
                 if outcome.is_err() && interrupted.load(Ordering::SeqCst) {
                     return None; // stopped part-way: not a run
                 }
-                let record = RunRecord { spec: spec.clone(), outcome };
+                let record = RunRecord { spec: spec.clone(), outcome, why };
                 on_done(&record);
                 Some(record)
             })
@@ -104,9 +107,17 @@ pub fn run_all(
     })
 }
 
-/// One session; a panic inside it (a bug) is reported as this run's error, not the end of the
-/// evaluation.
-fn run_one(spec: &RunSpec, max_pushes: usize, interrupted: &Arc<AtomicBool>) -> Result<SessionOutcome, String> {
+/// One session, and its last decision when it did not end `reached`; a panic inside it (a bug)
+/// is reported as this run's error, not the end of the evaluation.
+fn run_one(spec: &RunSpec, max_pushes: usize, interrupted: &Arc<AtomicBool>) -> (Result<SessionOutcome, String>, Option<String>) {
+    let last = LastDecision::new();
+    let decision = last.handle();
+    let outcome = session_outcome(spec, max_pushes, interrupted, last);
+    let why = outcome.as_ref().is_ok_and(|o| o.verdict != Verdict::Reached).then(|| decision.borrow().clone());
+    (outcome, why)
+}
+
+fn session_outcome(spec: &RunSpec, max_pushes: usize, interrupted: &Arc<AtomicBool>, last: LastDecision) -> Result<SessionOutcome, String> {
     let attempt = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let scenario = Scenario::parse(&spec.scenario_toml, &spec.scenario_file)?;
         let run = SimulatedRun {
@@ -116,7 +127,9 @@ fn run_one(spec: &RunSpec, max_pushes: usize, interrupted: &Arc<AtomicBool>) -> 
             max_pushes,
             interrupted: Some(interrupted.clone()),
         };
-        run_simulated(&scenario, &run, &mut Recorders::none())
+        let mut recorders = Recorders::none();
+        recorders.push(Box::new(last));
+        run_simulated(&scenario, &run, &mut recorders)
     }));
     match attempt {
         Ok(Ok(outcome)) => Ok(outcome),

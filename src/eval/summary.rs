@@ -161,7 +161,7 @@ mod tests {
             verdict: if success { Verdict::Reached } else { Verdict::MaxPushes },
             calibration: EstimateCalibration { checked: 4, covered: if success { 4 } else { 3 } },
         });
-        RunRecord { spec, outcome }
+        RunRecord { spec, outcome, why: None }
     }
 
     #[test]

@@ -17,6 +17,7 @@
 mod cdr;
 mod events;
 mod inhand_msgs;
+mod last_decision;
 mod mcap_reader;
 mod mcap_scan;
 mod mcap_writer;
@@ -44,6 +45,7 @@ pub use mcap_writer::{
     frames, topics, McapRecorder, CHUNK_TARGET_BYTES, FINGER_JOINT_NAMES, RECORDED_DEPTH_SCALE, SCHEMA_VERSION, SESSION_METADATA,
     SIMULATED_CLOCK,
 };
+pub use last_decision::LastDecision;
 pub use plan_rrd::write_plan_rrd;
 
 use crate::cloud::PointCloud;

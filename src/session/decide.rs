@@ -101,8 +101,16 @@ pub fn plans_from(arms: &dyn crate::control::DualArm, robot: &RobotConfig, task:
 /// The decision of a `no_plan` after the pushing arm reached none of the `tried` push points
 /// planned one after the other (each re-plan avoiding the ones before).
 pub(super) fn unreachable_decision(tried: usize) -> String {
-    format!("no_plan: the pushing arm reaches none of the {tried} push points planned in turn")
+    format!("{UNREACHABLE_PUSHES} the {tried} push points planned in turn")
 }
+
+/// How the decision of a `no_plan` starts when the pushing arm reached none of the push points
+/// planned ([`unreachable_decision`]; the evaluation's causes key on it).
+pub(crate) const UNREACHABLE_PUSHES: &str = "no_plan: the pushing arm reaches none of";
+
+/// How the decision of a `no_plan` starts when the guarded approach found no object in
+/// `max_missed_pushes` pushes in a row (the evaluation's causes key on it).
+pub(crate) const MISSED_CONTACTS: &str = "no_plan: the pusher found no object";
 
 /// The tolerances the loop stops at for an estimate: δ and r_Δ / 2 less `stop_margin_sigmas`
 /// times the larger of the estimate's uncertainty and its floor, in position and in angle. The

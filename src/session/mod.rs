@@ -40,6 +40,7 @@ mod source;
 mod task;
 
 pub use decide::{loop_planner, plans_from};
+pub(crate) use decide::{MISSED_CONTACTS, UNREACHABLE_PUSHES};
 pub use estimator::{Estimate, GraspEstimator, Observation, PerceptionConfig, PlanOn, RobotView};
 pub use motion_gate::MotionGate;
 pub use replay::{replay, ReplayReport, ReplayedStep};

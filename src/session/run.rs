@@ -189,7 +189,7 @@ impl Session<'_> {
             }
             self.record_with_avoided(Some(&estimate), Some(&plan), Some(push_record), "push", &avoid)?;
             if self.missed_in_a_row >= self.config.max_missed_pushes {
-                let why = format!("no_plan: the pusher found no object in {} pushes in a row", self.missed_in_a_row);
+                let why = format!("{} in {} pushes in a row", decide::MISSED_CONTACTS, self.missed_in_a_row);
                 self.record(None, None, None, &why)?;
                 return Ok(Verdict::NoPlan);
             }

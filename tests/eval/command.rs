@@ -64,12 +64,15 @@ fn tiny_eval_writes_a_table_json_and_plot_that_agree() {
         let rate = of_mode.iter().filter(|r| r["success"] == true).count() as f64 / of_mode.len() as f64;
         assert_eq!(summary[format!("{mode}_success_rate")].as_f64(), Some(rate));
     }
-    // Every run has the fields of `run --json`.
+    // Every run has the fields of `run --json`, and says why exactly when it did not end reached.
     for run in runs {
         for field in ["success", "seed", "pushes_executed", "replans", "position_error_m", "angle_error_rad", "verdict"] {
             assert!(!run[field].is_null(), "{field} in {run}");
         }
+        let reached = run["verdict"] == "reached";
+        assert_eq!(run["why"].as_str().is_some_and(|why| !why.is_empty()), !reached, "{run}");
     }
+    assert!(runs.iter().any(|r| r["why"].is_string()), "some run of the tiny evaluation fails and says why");
 
     let png = std::fs::read(out.join("success_vs_slip.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
@@ -77,14 +80,15 @@ fn tiny_eval_writes_a_table_json_and_plot_that_agree() {
     let height = u32::from_be_bytes(png[20..24].try_into().unwrap());
     assert_eq!((width, height), (800, 500));
 
-    // A run repeated from its task file ends the same way.
-    let run = runs.iter().find(|r| r["mode"] == "open_loop").unwrap();
+    // A run repeated from its task file ends the same way, for the same reason.
+    let run = runs.iter().find(|r| r["mode"] == "open_loop" && r["why"].is_string()).or(runs.iter().find(|r| r["mode"] == "open_loop")).unwrap();
     let seed = run["seed"].to_string();
     let file = run["scenario_file"].as_str().unwrap();
     let (_, again, stderr) = inhand(&["run", "--scenario", file, "--seed", &seed, "--open-loop", "--json"]);
     let again: Value = serde_json::from_str(&again).unwrap_or_else(|_| panic!("{stderr}"));
     assert_eq!(again["verdict"], run["verdict"]);
     assert_eq!(again["position_error_m"], run["position_error_m"]);
+    assert_eq!(again["why"], run["why"]);
 }
 
 #[test]
