@@ -1,8 +1,5 @@
 //! A progress display on stderr, fed by the session's events like any recorder.
 
-use crate::cloud::PointCloud;
-use crate::geometry::Pose;
-use crate::perception::DepthFrame;
 use crate::record::{Recorder, RobotState, SessionInfo, SessionOutcome, StepRecord};
 use crate::Result;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -28,12 +25,6 @@ impl Recorder for Progress {
     }
     fn robot_state(&mut self, _: &RobotState) -> Result<()> {
         self.bar.tick();
-        Ok(())
-    }
-    fn depth_frame(&mut self, _: usize, _: &DepthFrame) -> Result<()> {
-        Ok(())
-    }
-    fn object_model(&mut self, _: usize, _: f64, _: &PointCloud, _: &Pose) -> Result<()> {
         Ok(())
     }
     fn step(&mut self, record: &StepRecord) -> Result<()> {

@@ -1,10 +1,7 @@
 //! A recorder that keeps only the last step's decision: why a session ended the way it did
 //! (`inhand run` prints it as `why:`, `inhand eval` writes it into `runs.json`).
 
-use super::{Recorder, RobotState, SessionInfo, SessionOutcome, StepRecord};
-use crate::cloud::PointCloud;
-use crate::geometry::Pose;
-use crate::perception::DepthFrame;
+use super::{Recorder, StepRecord};
 use crate::Result;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -27,23 +24,8 @@ impl LastDecision {
 }
 
 impl Recorder for LastDecision {
-    fn start(&mut self, _: &SessionInfo) -> Result<()> {
-        Ok(())
-    }
-    fn robot_state(&mut self, _: &RobotState) -> Result<()> {
-        Ok(())
-    }
-    fn depth_frame(&mut self, _: usize, _: &DepthFrame) -> Result<()> {
-        Ok(())
-    }
-    fn object_model(&mut self, _: usize, _: f64, _: &PointCloud, _: &Pose) -> Result<()> {
-        Ok(())
-    }
     fn step(&mut self, record: &StepRecord) -> Result<()> {
         self.0.replace(record.decision.clone());
-        Ok(())
-    }
-    fn finish(&mut self, _: &SessionOutcome) -> Result<()> {
         Ok(())
     }
 }

@@ -53,21 +53,33 @@ use crate::geometry::Pose;
 use crate::perception::DepthFrame;
 use crate::Result;
 
-/// A sink for a session's events (see the module documentation for their order).
+/// A sink for a session's events (see the module documentation for their order). Every event
+/// but the step is ignored unless a recorder implements it (an observer of the decisions, such
+/// as a progress display, needs only those).
 pub trait Recorder {
     /// The session starts.
-    fn start(&mut self, info: &SessionInfo) -> Result<()>;
+    fn start(&mut self, _info: &SessionInfo) -> Result<()> {
+        Ok(())
+    }
     /// The arms' state at `state.time`.
-    fn robot_state(&mut self, state: &RobotState) -> Result<()>;
+    fn robot_state(&mut self, _state: &RobotState) -> Result<()> {
+        Ok(())
+    }
     /// A depth frame observed during cycle `step` (raw, before any filtering).
-    fn depth_frame(&mut self, step: usize, frame: &DepthFrame) -> Result<()>;
+    fn depth_frame(&mut self, _step: usize, _frame: &DepthFrame) -> Result<()> {
+        Ok(())
+    }
     /// The fused object model (object frame) after cycle `step`'s observation, and the
     /// estimated object pose in the world at `time`.
-    fn object_model(&mut self, step: usize, time: f64, model_object: &PointCloud, object_in_world: &Pose) -> Result<()>;
+    fn object_model(&mut self, _step: usize, _time: f64, _model_object: &PointCloud, _object_in_world: &Pose) -> Result<()> {
+        Ok(())
+    }
     /// The decisions of one cycle.
     fn step(&mut self, record: &StepRecord) -> Result<()>;
     /// The session ended (also after an error); flush and close.
-    fn finish(&mut self, outcome: &SessionOutcome) -> Result<()>;
+    fn finish(&mut self, _outcome: &SessionOutcome) -> Result<()> {
+        Ok(())
+    }
 }
 
 /// Several recorders fed the same events (the `.rrd` and the `.mcap` of one session).
