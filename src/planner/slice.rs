@@ -76,7 +76,8 @@ pub struct Slice<'a> {
     /// h of p̃0.
     base_height: f64,
     epsilon: f64,
-    /// The height pushed at a face known only from the footprint (`PlannerConfig::footprint_push_depth`).
+    /// How far beyond the object's top a face known only from the footprint is pushed
+    /// (`PlannerConfig::footprint_push_depth`).
     footprint_push_depth: f64,
     /// A disc (centre, radius; plane frame) assumed to be on the object although unseen: the goal
     /// area when P_d = ∅ in a partial view (section III-D).
@@ -95,7 +96,7 @@ pub struct Slice<'a> {
 
 impl<'a> Slice<'a> {
     /// The slice of `index` through p̃0 (object frame) with the sliding area's half-thickness ε,
-    /// pushing faces known only from the footprint at `footprint_push_depth` below the plane.
+    /// pushing faces known only from the footprint `footprint_push_depth` beyond the top there.
     pub(super) fn new(index: &'a SliceIndex, contact: &Point3<f64>, epsilon: f64, footprint_push_depth: f64) -> Self {
         let (offset, base_height) = index.canonical(contact);
         let n = index.grid().len();
@@ -330,8 +331,8 @@ impl<'a> Slice<'a> {
     }
 
     /// The outward normal of the surface pushed at a border point `at`, and the height to push it
-    /// at, along z̃ from the plane: the face's mean height, or `footprint_push_depth` where only
-    /// the footprint is known; `None` at corners and away from the border.
+    /// at, along z̃ from the plane (the face's mean height, or just beyond the top seen there when
+    /// only the footprint is known); `None` at corners and away from the border.
     pub fn surface_at(&self, at: &Vector2<f64>) -> Option<(Vector2<f64>, f64)> {
         let c = self.cell_of(at)?;
         let surface = self.index.surface(c)?;
