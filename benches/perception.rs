@@ -186,21 +186,21 @@ fn bench_own(c: &mut Criterion) {
             * Translation3::from(-centre.coords)
     };
     let view_normals = estimate_view_normals(&scene.view, 0.006, Point3::origin());
-    if let Ok(view) = scene.view.clone().with_normals(view_normals) {
-        let planar = IcpMotion::Planar { normal };
-        let guess = in_plane(0.007, -0.007, 5f64.to_radians()) * scene.object_from_camera;
-        c.bench_function("icp/own_hammer_view_vs_50k_planar/threads_1", |b| {
-            b.iter(|| pool.install(|| black_box(register(&view, &target, &guess, planar, &config))))
-        });
-        let jumped = in_plane(0.05, 0.0, 0.0).inverse() * scene.object_from_camera;
-        c.bench_function("icp/relocalise_5cm_jump/threads_1", |b| {
-            b.iter(|| {
-                pool.install(|| {
-                    black_box(relocalise(&view, &target, &jumped, (&normal, &centre), &config, &RelocaliseConfig::default()))
-                })
+    // A view without its normals would leave the planar benchmarks out unnoticed: fail instead.
+    let view = scene.view.clone().with_normals(view_normals).expect("the hammer view takes its own normals");
+    let planar = IcpMotion::Planar { normal };
+    let guess = in_plane(0.007, -0.007, 5f64.to_radians()) * scene.object_from_camera;
+    c.bench_function("icp/own_hammer_view_vs_50k_planar/threads_1", |b| {
+        b.iter(|| pool.install(|| black_box(register(&view, &target, &guess, planar, &config))))
+    });
+    let jumped = in_plane(0.05, 0.0, 0.0).inverse() * scene.object_from_camera;
+    c.bench_function("icp/relocalise_5cm_jump/threads_1", |b| {
+        b.iter(|| {
+            pool.install(|| {
+                black_box(relocalise(&view, &target, &jumped, (&normal, &centre), &config, &RelocaliseConfig::default()))
             })
-        });
-    }
+        })
+    });
 
     // Nearest neighbour within 6 mm of every view point (aligned): dense index vs hashed grid.
     let queries: Vec<Point3<f64>> = scene.view.points().iter().map(|p| scene.object_from_camera * p).collect();
