@@ -216,7 +216,8 @@ pub struct StepRecord {
     pub push: Option<PushRecord>,
     /// What the loop decided, in words ("push", "reached", "look_again", ...).
     pub decision: String,
-    /// Push points (object frame) the plan avoided because the pusher could not reach them.
+    /// Push points (object frame) the plan avoided because they failed when tried: the pusher
+    /// could not reach them, or the push did not move the grasp (`session::push_effect`).
     #[serde(default)]
     pub avoided: Vec<[f64; 3]>,
 }

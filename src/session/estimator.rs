@@ -128,6 +128,26 @@ pub struct Estimate {
     pub model_points: usize,
 }
 
+impl Estimate {
+    /// What a step record keeps of it, with the timestamps of the frames behind it.
+    pub(super) fn record(&self, frame_times: &[f64]) -> crate::record::EstimateRecord {
+        crate::record::EstimateRecord {
+            grasp: crate::record::GraspRecord::new(&self.grasp.grasp, &self.grasp.object_in_fingertip),
+            position_sigma_m: self.grasp.position_sigma_m,
+            angle_sigma_rad: self.grasp.angle_sigma_rad,
+            icp: self.registration.as_ref().map(|r| crate::record::IcpRecord {
+                converged: r.converged,
+                status: format!("{:?}", r.status),
+                iterations: r.iterations,
+                inlier_ratio: r.inlier_ratio,
+                rmse: r.rmse,
+            }),
+            model_points: self.model_points,
+            frame_times: frame_times.to_vec(),
+        }
+    }
+}
+
 /// What an observation gave.
 #[derive(Debug, Clone)]
 pub enum Observation {

@@ -30,6 +30,7 @@ mod hypotheses;
 mod motion_gate;
 mod outcome;
 mod planning;
+mod push_effect;
 mod reach;
 mod recorded_arms;
 mod replay;

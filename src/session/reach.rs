@@ -14,7 +14,8 @@ use nalgebra::Point3;
 use std::cell::RefCell;
 use std::collections::HashMap;
 
-/// Radius around a push point found unreachable in which no push is planned again, metres.
+/// Radius around a push point that failed (unreachable, or the push did not move the grasp) in
+/// which no push is planned again, metres.
 pub const AVOID_RADIUS: f64 = 0.03;
 
 /// The pushing arm's reach from one joint state (module docs).
@@ -32,7 +33,8 @@ pub struct ArmReach<'a> {
 
 impl<'a> ArmReach<'a> {
     /// The reach of the pushing arm at joint positions `joints` (fingers `fingers`, left and
-    /// right), refusing push points within [`AVOID_RADIUS`] of `avoid` (object frame).
+    /// right), refusing push points within [`AVOID_RADIUS`] of `avoid` (object frame: push points that
+    /// failed when tried).
     pub fn new(
         model: &'a DualArmModel,
         robot: &'a RobotConfig,
@@ -91,7 +93,7 @@ impl PushAdmissibility for ArmReach<'_> {
     fn check(&self, push: &CandidatePush<'_>) -> Result<(), String> {
         let point = push.point.point_object;
         if let Some(a) = self.avoid.iter().find(|a| (*a - point).norm() <= AVOID_RADIUS) {
-            return Err(format!("within {AVOID_RADIUS} m of ({:.3}, {:.3}, {:.3}), unreachable when tried", a.x, a.y, a.z));
+            return Err(format!("within {AVOID_RADIUS} m of ({:.3}, {:.3}, {:.3}), which failed when tried", a.x, a.y, a.z));
         }
         let object_in_fingertip = object_in_fingertip_at(push.plane, &push.before).map_err(|e| e.to_string())?;
         let motion = match push.motion {

@@ -10,15 +10,16 @@ use super::outcome;
 use super::recorded_arms::{robot_state, RecordedArms};
 use super::task::{predicted_object_in_fingertip, Task};
 use super::planning::LoopPlanning;
+use super::push_effect::PushEffects;
 use super::SessionConfig;
 use crate::control::{
     execute_push, turn_held_object, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
 };
-use crate::geometry::{PlanarGrasp, Pose};
+use crate::geometry::Pose;
 use crate::perception::GraspEstimate;
 use crate::planner::{Plan, Push, PushMotion};
 use crate::record::{
-    EstimateCalibration, EstimateRecord, GraspRecord, IcpRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder,
+    EstimateCalibration, GraspRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder,
     SessionInfo, SessionOutcome, StepRecord, Verdict,
 };
 use crate::{Error, Result};
@@ -72,6 +73,7 @@ pub fn run_session(
         last: None,
         last_frame_times: Vec::new(),
         missed_in_a_row: 0,
+        push_effects: PushEffects::default(),
         view_turns: 0,
         view_offset: 0.0,
         held_after_look: None,
@@ -109,6 +111,8 @@ struct Session<'a> {
     last_frame_times: Vec<f64>,
     /// Executed pushes in a row whose guarded approach touched nothing.
     missed_in_a_row: usize,
+    /// The push points that did not move the grasp as planned (avoided from then on).
+    push_effects: PushEffects,
     /// Looks from another view since the last executed push, and the object's yaw then and
     /// now from where that push left it, radians.
     view_turns: usize,
@@ -149,6 +153,9 @@ impl Session<'_> {
                 Seen::Estimate(estimate) => estimate,
                 Seen::Stop(verdict) => return Ok(verdict),
             };
+            if let Some(why) = self.push_effects.judge(self.config, &estimate.grasp) {
+                tracing::info!(step = self.step, "{why}");
+            }
             if self.reached(&estimate) {
                 self.record(Some(&estimate), None, None, "reached")?;
                 return Ok(Verdict::Reached);
@@ -158,7 +165,9 @@ impl Session<'_> {
                 return Ok(Verdict::MaxPushes);
             }
             let object_in_fingertip = estimate.grasp.object_in_fingertip;
-            let mut avoid: Vec<Point3<f64>> = Vec::new();
+            // Push points that did not work stay avoided; unreachable ones for this estimate.
+            let mut avoid: Vec<Point3<f64>> = self.push_effects.failed().to_vec();
+            let failed = avoid.len();
             let (plan, push_record) = loop {
                 let plan = match self.plan(&object_in_fingertip, &estimate.grasp, &avoid)? {
                     Ok(plan) => plan,
@@ -176,16 +185,20 @@ impl Session<'_> {
                     return Ok(Verdict::NoPlan);
                 };
                 let record = self.execute(&plan, 0, &first, &object_in_fingertip)?;
-                if record.executed || avoid.len() >= self.config.max_unreachable {
+                if record.executed || avoid.len() - failed >= self.config.max_unreachable {
                     break (plan, record);
                 }
                 // Unreachable: re-plan without that push point (the next candidate).
                 avoid.push(first.point.point_object);
             };
             if !push_record.executed {
-                let why = decide::unreachable_decision(avoid.len() + 1);
+                let why = decide::unreachable_decision(avoid.len() - failed + 1);
                 self.record(Some(&estimate), Some(&plan), Some(push_record), &why)?;
                 return Ok(Verdict::NoPlan);
+            }
+            if self.missed_in_a_row == 0 {
+                // A push that touched nothing is counted as a miss instead (`max_missed_pushes`).
+                self.push_effects.executed(&plan.plane, &decide::closed_loop_step(self.config, &plan.pushes[0]), &estimate.grasp);
             }
             self.record_with_avoided(Some(&estimate), Some(&plan), Some(push_record), "push", &avoid)?;
             if self.missed_in_a_row >= self.config.max_missed_pushes {
@@ -458,7 +471,7 @@ impl Session<'_> {
         let record = StepRecord {
             step: self.step,
             time: self.clock,
-            estimate: estimate.map(|e| estimate_record(e, &self.last_frame_times)),
+            estimate: estimate.map(|e| e.record(&self.last_frame_times)),
             truth: self.truth.map(|t| {
                 let pose = t.object_in_fingertip();
                 GraspRecord::new(&self.task.grasp_of(&pose), &pose)
@@ -470,23 +483,5 @@ impl Session<'_> {
         };
         self.step += 1;
         self.recorder.step(&record)
-    }
-}
-
-fn estimate_record(estimate: &Estimate, frame_times: &[f64]) -> EstimateRecord {
-    let grasp: &PlanarGrasp = &estimate.grasp.grasp;
-    EstimateRecord {
-        grasp: GraspRecord::new(grasp, &estimate.grasp.object_in_fingertip),
-        position_sigma_m: estimate.grasp.position_sigma_m,
-        angle_sigma_rad: estimate.grasp.angle_sigma_rad,
-        icp: estimate.registration.as_ref().map(|r| IcpRecord {
-            converged: r.converged,
-            status: format!("{:?}", r.status),
-            iterations: r.iterations,
-            inlier_ratio: r.inlier_ratio,
-            rmse: r.rmse,
-        }),
-        model_points: estimate.model_points,
-        frame_times: frame_times.to_vec(),
     }
 }

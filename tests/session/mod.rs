@@ -4,6 +4,7 @@ mod closed_loop;
 mod faults;
 mod open_loop;
 mod perceived;
+mod push_effect;
 mod recording;
 mod ros2_readers;
 mod support;
