@@ -21,8 +21,9 @@
 //! 5. **re-plan** from the estimate with the session's planner (kept between cycles: its index is
 //!    built once, and updated as views are fused); a regrasp verdict stops;
 //! 6. **push**: the first push of the new plan through the push primitive (IV-B, ECTS eq. 5).
-//!    The planner only admits pushes the pushing arm reaches ([`ArmReach`]: IK of the approach
-//!    and end poses); a push the primitive still finds unreachable is avoided in a new plan.
+//!    The planner only admits pushes the pushing arm reaches ([`ArmReach`]: IK chained through
+//!    the poses of a first push's motion sequence); a push the primitive still finds unreachable, or
+//!    one that did not move the grasp, is avoided in a new plan.
 
 mod decide;
 mod estimator;

@@ -5,6 +5,7 @@ mod faults;
 mod open_loop;
 mod perceived;
 mod push_effect;
+mod reach;
 mod recording;
 mod ros2_readers;
 mod support;
