@@ -84,26 +84,30 @@ impl<'a> ArmReach<'a> {
     /// chain through the approach's waypoints (kept per approach pose: every rotation and step
     /// from one push point shares it) and on through the push's.
     fn follows(&self, command: &PushCommand, chained: bool) -> Result<(), String> {
-        let approach_pose = command.approach_pose(self.robot.push.approach_distance);
-        let (approach, end) = (pose_key(&approach_pose), pose_key(&command.end_pose()));
+        let (approach_pose, end_pose) = (command.approach_pose(self.robot.push.approach_distance), command.end_pose());
+        let approach = pose_key(&approach_pose);
         let mut key = [0; 15];
         key[..7].copy_from_slice(&approach);
-        key[7..14].copy_from_slice(&end);
+        key[7..14].copy_from_slice(&pose_key(&end_pose));
+        key[14] = i64::from(chained);
         if let Some(answer) = self.answers.borrow().get(&key) {
             return answer.clone();
         }
-        key[14] = i64::from(chained);
-        let start = arm_joints(self.robot, &self.joints);
-        let answer = self
-            .reaches(PushStep::Approach, &approach_pose, &start)
-            .and_then(|()| self.reaches(PushStep::Push, &command.end_pose(), &start))
-            .and_then(|()| if chained { self.approached(approach, command).map(Some) } else { Ok(None) })
-            .and_then(|contact| match contact {
-                Some(contact) => self.solve(&push_waypoints(self.robot, command), &contact).map(|_| ()),
-                None => Ok(()),
-            });
+        let answer = self.check_push(command, &approach_pose, &end_pose, approach, chained);
         self.answers.borrow_mut().insert(key, answer.clone());
         answer
+    }
+
+    /// [`Self::follows`] without the kept answers.
+    fn check_push(&self, command: &PushCommand, approach_pose: &Pose, end_pose: &Pose, approach: [i64; 7], chained: bool) -> Result<(), String> {
+        let start = arm_joints(self.robot, &self.joints);
+        self.reaches(PushStep::Approach, approach_pose, &start)?;
+        self.reaches(PushStep::Push, end_pose, &start)?;
+        if chained {
+            let contact = self.approached(approach, command)?;
+            self.solve(&push_waypoints(self.robot, command), &contact)?;
+        }
+        Ok(())
     }
 
     /// Whether the pushing arm reaches `pose` (P in F) solved from `start`, a joint at its
