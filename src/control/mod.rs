@@ -74,10 +74,12 @@ mod path;
 mod primitive;
 mod push_command;
 mod reach;
+mod robot_parts;
 mod tracking;
 mod twist;
 mod view_turn;
 pub mod yumi;
+mod yumi_meshes;
 
 pub use arm::{Arm, ArmJoints, Contact, GripperCommand, JOINTS_PER_ARM, JointVector};
 pub use config::RobotConfig;
@@ -87,6 +89,7 @@ pub use kinematics::{ArmChain, ArmJacobian, ChainPoses, RevoluteJoint, urdf_orig
 pub use motion::{rotation_twist, translation_twist};
 pub use primitive::{PushConfig, PushReport, PushStep, StepOutcome, StepReport, execute_push};
 pub use push_command::{PushCommand, PushMotion};
+pub use robot_parts::{PartKind, PlacedPart};
 pub use reach::{Reachability, WAYPOINT_SPACING_M, WAYPOINT_SPACING_RAD, approach_waypoints, check_reachable, push_waypoints};
 pub use twist::Twist;
 pub use view_turn::{turn_held_object, ViewTurnReport};

@@ -26,7 +26,6 @@ mod rerun_layout;
 mod rerun_recorder;
 mod rerun_robot;
 mod rerun_scene;
-mod robot_meshes;
 mod ros2;
 mod rrd_decode;
 mod rrd_info;

@@ -174,8 +174,8 @@ impl RerunRecorder {
     /// robot state).
     fn log_robot_meshes(&self) -> Result<()> {
         for part in std::iter::once(&BODY_PART).chain(&MOVING_PARTS) {
-            let MeshPart { entity, mesh, color } = part;
-            let mesh = mesh.read()?;
+            let MeshPart { entity, kind, color } = part;
+            let mesh = kind.mesh().read()?;
             let drawn = Mesh3D::new(mesh.positions)
                 .with_triangle_indices(mesh.triangles)
                 .with_vertex_normals(mesh.normals)

@@ -1,13 +1,12 @@
 //! The YuMi as the Rerun recording draws it: each distinct URDF mesh once, at its own entity
 //! under `world/robot/mesh/`, instanced wherever the robot has that part (a link mesh twice, one
 //! per arm; the finger four times), and the instances' poses at a joint state by forward
-//! kinematics; beside them the kinematic chain (link origins) as its own entity. Pure functions,
-//! so the recorder only decides when to log them.
+//! kinematics ([`DualArmModel::placed_parts`]); beside them the kinematic chain (link origins)
+//! as its own entity. Pure functions, so the recorder only decides when to log them.
 
 use super::events::RobotState;
 use super::rerun_scene::{f32_pose, f32v3};
-use super::robot_meshes::{EmbeddedMesh, BODY, FINGER, GRIPPER_BASE, LINKS};
-use crate::control::{Arm, DualArmModel, JointVector};
+use crate::control::{DualArmModel, JointVector, PartKind};
 
 /// The kinematic chains: one strip of link origins per arm.
 pub(super) const CHAIN_ENTITY: &str = "world/robot/chain";
@@ -20,15 +19,15 @@ const GREY: [u8; 4] = [128, 128, 128, 255];
 pub(super) struct MeshPart {
     /// Entity path; the mesh is static there, its instances' poses change over time.
     pub entity: &'static str,
-    pub mesh: EmbeddedMesh,
+    pub kind: PartKind,
     pub color: [u8; 4],
 }
 
 /// The body: fixed in the robot base frame (the world frame of the recording), one instance.
-pub(super) const BODY_PART: MeshPart = MeshPart { entity: "world/robot/mesh/body", mesh: BODY, color: LIGHT_GREY };
+pub(super) const BODY_PART: MeshPart = MeshPart { entity: "world/robot/mesh/body", kind: PartKind::Body, color: LIGHT_GREY };
 
 const fn link(entity: &'static str, i: usize) -> MeshPart {
-    MeshPart { entity, mesh: LINKS[i], color: GREY }
+    MeshPart { entity, kind: PartKind::Link(i), color: GREY }
 }
 
 /// The parts that move with the joints: links 1..7 (instances left, right), the gripper bases
@@ -42,13 +41,9 @@ pub(super) const MOVING_PARTS: [MeshPart; 9] = [
     link("world/robot/mesh/link_5", 4),
     link("world/robot/mesh/link_6", 5),
     link("world/robot/mesh/link_7", 6),
-    MeshPart { entity: "world/robot/mesh/gripper_base", mesh: GRIPPER_BASE, color: LIGHT_GREY },
-    MeshPart { entity: "world/robot/mesh/finger", mesh: FINGER, color: GREY },
+    MeshPart { entity: "world/robot/mesh/gripper_base", kind: PartKind::GripperBase, color: LIGHT_GREY },
+    MeshPart { entity: "world/robot/mesh/finger", kind: PartKind::Finger, color: GREY },
 ];
-
-/// Where the gripper bases and the fingers are in [`MOVING_PARTS`] (after the links).
-const GRIPPER_BASES: usize = 7;
-const FINGERS: usize = 8;
 
 /// A pose as Rerun takes it: translation and quaternion (x, y, z, w).
 pub(super) type PoseF32 = ([f32; 3], [f32; 4]);
@@ -68,17 +63,18 @@ pub(super) fn robot_drawing(model: &DualArmModel, state: &RobotState) -> Option<
         return None;
     }
     let joints = JointVector::from_column_slice(&state.joint_positions);
-    let mut chain = Vec::with_capacity(2);
+    let mut chain: Vec<Vec<[f32; 3]>> = Vec::with_capacity(2);
     let mut instances: [Vec<PoseF32>; 9] = Default::default();
-    for (arm, finger) in [(Arm::Left, state.finger_positions[0]), (Arm::Right, state.finger_positions[1])] {
-        let q = arm.joints(&joints);
-        let links = model.arm(arm).link_poses(&q).links;
-        chain.push(std::iter::once([0.0; 3]).chain(links.iter().map(|pose| f32v3(&pose.translation.vector))).collect());
-        for (i, pose) in links.iter().enumerate() {
-            instances[i].push(f32_pose(pose));
+    for part in model.placed_parts(&joints, state.finger_positions) {
+        if let Some(slot) = MOVING_PARTS.iter().position(|p| p.kind == part.kind) {
+            instances[slot].push(f32_pose(&part.pose));
         }
-        instances[GRIPPER_BASES].push(f32_pose(&(links[6] * model.gripper_in_flange)));
-        instances[FINGERS].extend(model.finger_poses(arm, &q, finger).iter().map(f32_pose));
+        if part.kind == PartKind::Link(0) {
+            chain.push(vec![[0.0; 3]]);
+        }
+        if let (PartKind::Link(_), Some(strip)) = (part.kind, chain.last_mut()) {
+            strip.push(f32v3(&part.pose.translation.vector));
+        }
     }
     Some(RobotDrawing { chain, instances })
 }
@@ -86,6 +82,7 @@ pub(super) fn robot_drawing(model: &DualArmModel, state: &RobotState) -> Option<
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::Arm;
     use crate::geometry::Pose;
     use crate::record::PoseRecord;
 
@@ -116,9 +113,9 @@ mod tests {
             }
             let flange = model.arm(arm).flange_pose(&arm.joints(&q));
             assert_eq!(drawing.chain[k][7], f32v3(&flange.translation.vector));
-            assert_eq!(drawing.instances[GRIPPER_BASES][k], f32_pose(&(flange * model.gripper_in_flange)));
+            assert_eq!(drawing.instances[7][k], f32_pose(&(flange * model.gripper_in_flange)));
             let fingers = model.finger_poses(arm, &arm.joints(&q), [0.01, 0.02][k]);
-            assert_eq!(drawing.instances[FINGERS][2 * k..2 * k + 2], fingers.map(|p| f32_pose(&p)));
+            assert_eq!(drawing.instances[8][2 * k..2 * k + 2], fingers.map(|p| f32_pose(&p)));
         }
         assert!(robot_drawing(&model, &state(vec![0.0; 7], [0.0; 2])).is_none());
     }
@@ -131,7 +128,7 @@ mod tests {
         entities.dedup();
         assert_eq!(entities.len(), MOVING_PARTS.len() + 2);
         for (i, part) in MOVING_PARTS[..7].iter().enumerate() {
-            assert_eq!(part.mesh, LINKS[i]);
+            assert_eq!(part.kind, PartKind::Link(i));
         }
     }
 }

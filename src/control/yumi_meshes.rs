@@ -10,7 +10,7 @@ use nalgebra::Vector3;
 
 /// One of the robot's meshes as shipped under `data/yumi/meshes/`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) struct EmbeddedMesh {
+pub(crate) struct EmbeddedMesh {
     /// Its path under `data/yumi/meshes/` (for messages).
     pub source: &'static str,
     /// The file's bytes (binary STL).
@@ -24,9 +24,9 @@ macro_rules! embedded {
 }
 
 /// `yumi_body` (the robot's base frame).
-pub(super) const BODY: EmbeddedMesh = embedded!("coarse/body.stl");
+pub(crate) const BODY: EmbeddedMesh = embedded!("coarse/body.stl");
 /// `yumi_link_1_*` .. `yumi_link_7_*`, the same for both arms, in chain order.
-pub(super) const LINKS: [EmbeddedMesh; 7] = [
+pub(crate) const LINKS: [EmbeddedMesh; 7] = [
     embedded!("coarse/link_1.stl"),
     embedded!("coarse/link_2.stl"),
     embedded!("coarse/link_3.stl"),
@@ -36,13 +36,13 @@ pub(super) const LINKS: [EmbeddedMesh; 7] = [
     embedded!("coarse/link_7.stl"),
 ];
 /// `gripper_*_base`.
-pub(super) const GRIPPER_BASE: EmbeddedMesh = embedded!("gripper/coarse/base.stl");
+pub(crate) const GRIPPER_BASE: EmbeddedMesh = embedded!("gripper/coarse/base.stl");
 /// `gripper_*_finger_r` and `gripper_*_finger_l` (one mesh, the second finger turned by π).
-pub(super) const FINGER: EmbeddedMesh = embedded!("gripper/coarse/finger.stl");
+pub(crate) const FINGER: EmbeddedMesh = embedded!("gripper/coarse/finger.stl");
 
 /// An indexed triangle mesh in its link frame.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct TriangleMesh {
+pub(crate) struct TriangleMesh {
     /// Vertex positions, metres.
     pub positions: Vec<[f32; 3]>,
     /// One unit normal per vertex: the area-weighted mean of its triangles' normals.
@@ -73,7 +73,7 @@ fn vertex_normals(positions: &[[f32; 3]], triangles: &[[u32; 3]]) -> Vec<[f32; 3
 impl EmbeddedMesh {
     /// The mesh, indexed (coincident corners of the STL's triangles are one vertex). A failure is
     /// a damaged file in the build (the unit tests read every embedded mesh).
-    pub(super) fn read(&self) -> Result<TriangleMesh> {
+    pub(crate) fn read(&self) -> Result<TriangleMesh> {
         let source = || format!("data/yumi/meshes/{} (embedded)", self.source);
         let mesh = stl_io::read_stl(&mut std::io::Cursor::new(self.stl))
             .map_err(|e| Error::file(source(), format!("not a readable STL file: {e}")))?;
