@@ -35,6 +35,7 @@ fn looked(stem: &str) -> Looked {
     let view = RobotView {
         fingertip_in_world: arms.simulator().world().fingertip_in_world(),
         bodies: gripper_bodies(&model, &arms.joint_positions(), fingers),
+        parts: model.placed_parts(&arms.joint_positions(), fingers),
     };
     let first = camera.capture(0.0).expect("renders").expect("a frame");
     let frame = camera.capture(1.0).expect("renders").expect("a frame");

@@ -9,6 +9,12 @@
 //!   [`VoxelIndex`] against the hashed [`SpatialGrid`] and against parry (a BVH over the model's
 //!   points, and the object's triangle mesh as a surface), each structure's build, ICP of the
 //!   view against a 50,000-point model, and fusion (insert + normals) of one view.
+//! - The URDF filter on a frame of the simulated lab (`scenarios/paper_hammer.toml`: the whole
+//!   robot in view): `urdf_filter/lab_frame_512x424/threads_1` renders the robot's 21 inflated
+//!   hulls and drops their readings; beside it, in the same run, the removal it replaced
+//!   (`urdf_filter/baseline_gripper_boxes/threads_1`: back-projecting the frame and dropping the
+//!   points within 6 mm of the six gripper boxes, as `perception::remove_robot` did up to
+//!   1cc118b; it never removed the arms).
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use inhand::cloud::{MeshSampling, PointCloud, SpatialGrid, estimate_normals};
@@ -21,7 +27,12 @@ use inhand::perception::{
     CameraIntrinsics, DepthFilter, DepthFrame, FusedModel, FusionConfig, IcpConfig, IcpMotion, IcpTarget, RelocaliseConfig, relocalise, IcpTargetConfig,
     VoxelIndex, back_project, estimate_view_normals, filter_depth, register,
 };
-use inhand::sim::{ObjectModel, ProceduralShape};
+use inhand::control::{Arm, DualArm, DualArmModel};
+use inhand::parry3d::bounding_volume::BoundingVolume;
+use inhand::perception::{PlacedFilterMesh, RobotBody, remove_robot_pixels};
+use inhand::scenario::Scenario;
+use inhand::session::{RobotFilterModel, Task, gripper_bodies};
+use inhand::sim::{DepthCamera, ObjectModel, ProceduralShape, SimRobot};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
@@ -255,9 +266,61 @@ fn bench_own(c: &mut Criterion) {
     });
 }
 
+/// A frame of the simulated lab and what the filter is told of the robot.
+struct LabFrame {
+    frame: DepthFrame,
+    parts: Vec<PlacedFilterMesh>,
+    boxes: Vec<RobotBody>,
+}
+
+fn lab_frame() -> Option<LabFrame> {
+    let scenario = Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_hammer.toml")).ok()?;
+    let task = Task::from_scenario(&scenario).ok()?;
+    let object = scenario.object.model().ok()??;
+    let robot = SimRobot::new(object, task.initial_object_in_fingertip, &scenario.robot, scenario.sim.clone()).ok()?;
+    let camera = DepthCamera::new(&scenario.camera, robot.world()).ok()?;
+    let frame = camera.render_lab(robot.world(), &robot.surfaces().ok()?, 0, 0.0).ok()?.frame;
+    let (joints, fingers) = (robot.joint_positions(), [robot.finger_position(Arm::Left), robot.finger_position(Arm::Right)]);
+    let model = DualArmModel::yumi();
+    let parts = RobotFilterModel::yumi(0.006).ok()?.place(&model.placed_parts(&joints, fingers));
+    Some(LabFrame { frame, parts, boxes: gripper_bodies(&model, &joints, fingers) })
+}
+
+/// The baseline: the frame back-projected to the world and the points within `margin` of the
+/// gripper boxes dropped (the removal before the URDF filter).
+fn box_removal_baseline(frame: &DepthFrame, boxes: &[RobotBody], margin: f64) -> Option<usize> {
+    let cloud = back_project(frame, &frame.depth, None).ok()??.transformed(&frame.camera_in_world);
+    let bounds: Vec<Aabb> = boxes.iter().map(|b| b.shape.compute_aabb(&b.pose).loosened(margin)).collect();
+    let kept = cloud.filtered(|_, p| {
+        !boxes.iter().zip(&bounds).any(|(body, aabb)| aabb.contains_local_point(p) && body.shape.distance_to_point(&body.pose, p, true) <= margin)
+    });
+    Some(kept.map_or(0, |c| c.len()))
+}
+
+fn bench_urdf_filter(c: &mut Criterion) {
+    let Some(lab) = lab_frame() else {
+        eprintln!("could not build the lab frame");
+        return;
+    };
+    let Some(pool) = pool(1) else { return };
+    let mut depth = lab.frame.depth.clone();
+    let dropped = remove_robot_pixels(&mut depth, &lab.parts, &lab.frame.camera_in_world, &lab.frame.intrinsics, 0.004);
+    println!("RESULT urdf_filter parts={} dropped={dropped} of {} readings", lab.parts.len(), lab.frame.depth.iter().filter(|d| **d != 0).count());
+    c.bench_function("urdf_filter/lab_frame_512x424/threads_1", |b| {
+        b.iter_batched(
+            || lab.frame.depth.clone(),
+            |mut depth| remove_robot_pixels(&mut depth, &lab.parts, &lab.frame.camera_in_world, &lab.frame.intrinsics, 0.004),
+            BatchSize::LargeInput,
+        )
+    });
+    c.bench_function("urdf_filter/baseline_gripper_boxes/threads_1", |b| {
+        b.iter(|| pool.install(|| black_box(box_removal_baseline(&lab.frame, &lab.boxes, 0.006))))
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20);
-    targets = bench_peer_export, bench_own
+    targets = bench_peer_export, bench_own, bench_urdf_filter
 }
 criterion_main!(benches);

@@ -1,5 +1,7 @@
 //! Rendering one 512×424 Kinect v2 frame of a hammer held from above (issue 3: well under a
-//! second in release), for the paper's procedural hammer and the YCB hammer mesh (16k triangles),
+//! second in release), for the paper's procedural hammer and the YCB hammer mesh (16k triangles);
+//! the lab of `scenarios/ycb_hammer.toml` with the whole robot in view (its URDF meshes,
+//! rasterised) against the same lab with only the grippers' boxes (ray cast), in the same run;
 //! and one step of the push model.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
@@ -7,7 +9,9 @@ use inhand::cloud::load_mesh;
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Point3, Translation3, Vector3};
 use inhand::parry3d::query::{Ray, RayCast};
-use inhand::sim::{object_in_fingertip, CameraConfig, DepthCamera, ObjectModel, ProceduralShape, SimConfig, World};
+use inhand::scenario::Scenario;
+use inhand::session::Task;
+use inhand::sim::{object_in_fingertip, CameraConfig, DepthCamera, ObjectModel, ProceduralShape, SimConfig, SimRobot, World};
 use std::path::Path;
 
 /// The object held at the top of its surface above its bounding-box centre shifted by
@@ -45,6 +49,23 @@ fn render_frame(c: &mut Criterion) {
     }
 }
 
+/// The YCB hammer's lab: the robot holding it, the camera of the scenario.
+fn render_lab(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenario = Scenario::load(&root.join("scenarios/ycb_hammer.toml")).expect("the shipped scenario loads");
+    let task = Task::from_scenario(&scenario).expect("its task");
+    let object = scenario.object.model().expect("its object").expect("a surface");
+    let robot = SimRobot::new(object, task.initial_object_in_fingertip, &scenario.robot, scenario.sim.clone()).expect("the lab");
+    let camera = DepthCamera::new(&scenario.camera, robot.world()).expect("its camera");
+    let surfaces = robot.surfaces().expect("the robot's meshes");
+    c.bench_function("render_512x424_lab_ycb_hammer/robot_meshes", |b| {
+        b.iter(|| camera.render_lab(robot.world(), &surfaces, 0, 0.0).expect("renders"))
+    });
+    c.bench_function("render_512x424_lab_ycb_hammer/gripper_boxes", |b| {
+        b.iter(|| camera.render(robot.world(), 0, 0.0).expect("renders"))
+    });
+}
+
 /// One 1 mm pusher step pressing on the YCB hammer (contact query, push model, surface rays).
 fn push_step(c: &mut Criterion) {
     let mut world = held_from_above(ObjectModel::from_mesh(ycb_hammer()), 0.0);
@@ -73,5 +94,5 @@ fn push_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, render_frame, push_step);
+criterion_group!(benches, render_frame, render_lab, push_step);
 criterion_main!(benches);

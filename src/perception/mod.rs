@@ -18,10 +18,12 @@
 //! forward, metres). [`depth_view_cloud`] does both plus a mask and normals facing the camera: the
 //! segmented partial view the planner can start from when the object is given as a depth image.
 //!
-//! **3. Segment.** [`segment_object`] removes the table (RANSAC + least-squares [`fit_plane`],
-//! seeded, optionally constrained to a known up direction), the robot's own bodies at their
-//! current poses ([`remove_robot`], parry shapes plus a margin, like `realtime_urdf_filter`), and
-//! crops to a [`CropRegion`] around the grasp.
+//! **3. Segment.** The robot goes first, from the depth image, as the paper's
+//! `realtime_urdf_filter` does it: [`remove_robot_pixels`] rasterises the robot model (each part's
+//! [`FilterMesh::inflated_hull`]) at the reported joint state into z-buffers and drops the
+//! readings within a tolerance of it. Then [`segment_object`] removes the
+//! table (RANSAC + least-squares [`fit_plane`], seeded, optionally constrained to a known up
+//! direction) and crops to a [`CropRegion`] around the grasp.
 //!
 //! **4. Register.** Build an [`IcpTarget`] from the object model once per model update, then
 //! [`register`] each frame's object cloud to it from the controller's expected motion, on the
@@ -89,8 +91,10 @@ mod grasp;
 mod icp;
 mod icp_system;
 mod observed_space;
+pub(crate) mod raster;
 mod relocalise;
 mod segment;
+mod urdf_filter;
 mod view_normals;
 mod voxel_index;
 
@@ -105,9 +109,10 @@ pub use grasp::{CHI2_3DOF_99, GraspEstimate, estimate_grasp, planar_grasp};
 pub use icp::{IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, register};
 pub use icp_system::IcpMotion;
 pub use relocalise::{RelocaliseConfig, relocalise};
-pub use observed_space::{DepthViewSpace, FREE_CLEARANCE_M};
+pub use observed_space::{DepthViewSpace, FREE_CLEARANCE_M, RobotBody};
 pub use segment::{
-    CropRegion, Plane, PlaneFit, RobotBody, Segmentation, crop, fit_plane, remove_plane, remove_robot, segment_object,
+    CropRegion, Plane, PlaneFit, Segmentation, crop, fit_plane, remove_plane, segment_object,
 };
+pub use urdf_filter::{FilterMesh, PlacedFilterMesh, remove_robot_pixels};
 pub use view_normals::estimate_view_normals;
 pub use voxel_index::{IndexedPoint, VoxelIndex};

@@ -9,16 +9,27 @@
 //! frame (registration gives it), so the question is answered by projecting the point into each
 //! frame: exact along every pixel's ray, with no voxel grid to carve or to size.
 
-use super::{CameraIntrinsics, RobotBody};
+use super::CameraIntrinsics;
 use crate::geometry::Pose;
 use crate::planner::ObservedSpace;
 use nalgebra::Point3;
+use parry3d_f64::shape::SharedShape;
 use std::sync::Arc;
 
 /// A ray must have measured at least this much beyond a point for the point to count as seen
 /// free, metres: the Kinect model's depth noise is 1-2 mm at 1 m, a registration's error a few
 /// more, and a point on the object's surface must never be seen through.
 pub const FREE_CLEARANCE_M: f64 = 0.005;
+
+/// One of the robot's bodies at its current pose (from forward kinematics): a volume the camera
+/// cannot see into.
+#[derive(Debug, Clone)]
+pub struct RobotBody {
+    /// The body's collision shape, in its own frame.
+    pub shape: SharedShape,
+    /// The body's frame in the space's frame.
+    pub pose: Pose,
+}
 
 /// One trusted frame: its filtered depth and the camera's pose in the object frame.
 #[derive(Debug, Clone)]

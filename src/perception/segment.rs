@@ -1,15 +1,14 @@
 //! Segmentation: keep the object only (section V's pipeline). The table is removed by a RANSAC
-//! plane fit refined by least squares, the robot's own grippers by their known geometry at the
-//! current poses (as `realtime_urdf_filter` does in the paper: every point within a margin of a
-//! link's shape is dropped), and the rest is cropped to a region around the grasp.
+//! plane fit refined by least squares and the rest is cropped to a region around the grasp; the
+//! robot is gone before back-projection, by the URDF filter on the depth image
+//! ([`super::remove_robot_pixels`]).
 
 use crate::cloud::PointCloud;
 use crate::geometry::Pose;
 use crate::{Error, Result};
 use nalgebra::{Point3, Vector3};
-use parry3d_f64::bounding_volume::BoundingVolume;
 use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::{Cuboid, SharedShape};
+use parry3d_f64::shape::Cuboid;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -126,26 +125,6 @@ pub fn remove_plane(cloud: &PointCloud, plane: &Plane, threshold_m: f64, keep_si
     })
 }
 
-/// One of the robot's bodies at its current pose (from forward kinematics), in the cloud's frame.
-#[derive(Debug, Clone)]
-pub struct RobotBody {
-    /// The body's collision shape, in its own frame.
-    pub shape: SharedShape,
-    /// The body's frame in the cloud's frame.
-    pub pose: Pose,
-}
-
-/// The cloud without the points within `margin_m` of any of the robot's bodies (the
-/// self-filter of the paper's `realtime_urdf_filter`). `None` when nothing is left.
-pub fn remove_robot(cloud: &PointCloud, bodies: &[RobotBody], margin_m: f64) -> Option<PointCloud> {
-    let boxes: Vec<_> = bodies.iter().map(|b| b.shape.compute_aabb(&b.pose).loosened(margin_m.max(0.0))).collect();
-    cloud.filtered(|_, p| {
-        !bodies.iter().zip(&boxes).any(|(body, aabb)| {
-            aabb.contains_local_point(p) && body.shape.distance_to_point(&body.pose, p, true) <= margin_m
-        })
-    })
-}
-
 /// A region around the grasp that the object must lie in.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum CropRegion {
@@ -184,16 +163,12 @@ pub fn crop(cloud: &PointCloud, region: &CropRegion) -> Option<PointCloud> {
 pub struct Segmentation {
     /// Remove the dominant plane (the table) with this fit (see [`PlaneFit::up`]).
     pub table: Option<PlaneFit>,
-    /// The robot's bodies at their current poses.
-    pub robot: Vec<RobotBody>,
-    /// Margin around the robot's bodies, metres.
-    pub robot_margin_m: f64,
     /// Region around the grasp.
     pub crop: Option<CropRegion>,
 }
 
-/// Applies the segmentation: table removal (on the whole view, where the table dominates), robot
-/// self-filter, crop. An error when nothing is left.
+/// Applies the segmentation: table removal (on the whole view, where the table dominates), then
+/// the crop. An error when nothing is left.
 pub fn segment_object(cloud: &PointCloud, segmentation: &Segmentation) -> Result<PointCloud> {
     let empty = |stage: &str| Error::InvalidCloud(format!("segmentation left no point after {stage}"));
     let mut current = cloud.clone();
@@ -202,10 +177,6 @@ pub fn segment_object(cloud: &PointCloud, segmentation: &Segmentation) -> Result
     {
         let side = fit.up.map(|_| 1.0);
         current = remove_plane(&current, &plane, fit.threshold_m, side).ok_or_else(|| empty("removing the table"))?;
-    }
-    if !segmentation.robot.is_empty() {
-        current = remove_robot(&current, &segmentation.robot, segmentation.robot_margin_m)
-            .ok_or_else(|| empty("removing the robot"))?;
     }
     if let Some(region) = &segmentation.crop {
         current = crop(&current, region).ok_or_else(|| empty("cropping"))?;

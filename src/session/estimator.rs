@@ -4,12 +4,14 @@
 
 use super::hypotheses::{is_tight_fit, most_plausible};
 use super::motion_gate::MotionGate;
+use super::object_view::object_view;
+use super::robot_bodies::RobotFilterModel;
 use crate::cloud::PointCloud;
+use crate::control::PlacedPart;
 use crate::geometry::{PlanarGrasp, Pose, SlidingPlane};
 use crate::perception::{
-    back_project, estimate_grasp, estimate_view_normals, planar_grasp, filter_depth, register, segment_object, CropRegion, DepthFilter, DepthFrame, DepthViewSpace, FusedModel,
-    FusionConfig, GraspEstimate, IcpConfig, IcpMotion, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, PlaneFit, RelocaliseConfig,
-    RobotBody, Segmentation, relocalise,
+    estimate_grasp, planar_grasp, register, DepthFilter, DepthFrame, DepthViewSpace, FusedModel, FusionConfig, GraspEstimate, IcpConfig,
+    IcpMotion, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, RelocaliseConfig, RobotBody, relocalise,
 };
 use crate::{Error, Result};
 use nalgebra::Vector3;
@@ -27,8 +29,12 @@ pub struct PerceptionConfig {
     pub normal_radius_m: f64,
     /// Table plane fit: inlier distance, metres.
     pub table_threshold_m: f64,
-    /// Margin around the robot's bodies removed from views, metres.
+    /// How far the URDF filter's robot model (each part's convex hull) is inflated, and the
+    /// margin of the grippers' boxes that views cannot see into, metres.
     pub robot_margin_m: f64,
+    /// The URDF filter drops the readings inside a rendered robot part along their pixel's ray,
+    /// the part's depth span widened by this on both sides, metres.
+    pub robot_depth_tolerance_m: f64,
     /// Views are cropped to this radius around the grasping fingertip, metres.
     pub crop_radius_m: f64,
     /// ICP parameters.
@@ -96,6 +102,7 @@ impl Default for PerceptionConfig {
             normal_radius_m: 0.006,
             table_threshold_m: 0.006,
             robot_margin_m: 0.006,
+            robot_depth_tolerance_m: 0.004,
             crop_radius_m: 0.3,
             // Elongated round objects (a bottle's body) are weakly conditioned along their axis,
             // their ends still fix it: accept a lower conditioning than the library's default,
@@ -167,8 +174,10 @@ pub enum Observation {
 pub struct RobotView {
     /// The grasping fingertip frame F in the world (forward kinematics).
     pub fingertip_in_world: Pose,
-    /// The robot's bodies to remove from the view.
+    /// The grippers' boxes: the volume the view cannot see into.
     pub bodies: Vec<RobotBody>,
+    /// Every robot part at the frame's joint state, for the URDF filter.
+    pub parts: Vec<PlacedPart>,
 }
 
 /// The fused object model and the grasp estimates made against it.
@@ -185,12 +194,19 @@ pub struct GraspEstimator {
     last_grasp: Option<PlanarGrasp>,
     /// A registered grasp far from any plausible motion, waiting for a second look to agree.
     unconfirmed: Option<GraspEstimate>,
+    /// The robot model the URDF filter renders into each frame.
+    robot_filter: Arc<RobotFilterModel>,
 }
 
 impl GraspEstimator {
     /// An estimator reporting grasps in `plane` (the task's sliding plane).
     pub fn new(config: PerceptionConfig, plane: SlidingPlane) -> Result<Self> {
         let model = FusedModel::new(config.fusion)?;
+        let tolerance = config.robot_depth_tolerance_m;
+        if !(tolerance.is_finite() && tolerance >= 0.0) {
+            return Err(Error::InvalidConfig(format!("[perception] robot_depth_tolerance_m must be ≥ 0 m, got {tolerance}")));
+        }
+        let robot_filter = Arc::new(RobotFilterModel::yumi(config.robot_margin_m)?);
         Ok(Self {
             config,
             plane,
@@ -200,6 +216,7 @@ impl GraspEstimator {
             space: Arc::default(),
             last_grasp: None,
             unconfirmed: None,
+            robot_filter,
         })
     }
 
@@ -223,33 +240,10 @@ impl GraspEstimator {
         self.model.take_delta()
     }
 
-    /// The object points of one frame, in the world frame (filtered, back-projected, segmented),
-    /// with normals estimated on the object's points only (after segmentation: the table and
-    /// the wall are most of a frame, and their normals are never used), and the filtered depth.
+    /// The object points of one frame in the world frame, and its filtered depth
+    /// ([`object_view`]).
     pub fn object_view(&self, frame: &DepthFrame, robot: &RobotView) -> Result<(PointCloud, Vec<u16>)> {
-        let depth = filter_depth(frame, &self.config.depth_filter)?;
-        let view_camera = back_project(frame, &depth, None)?
-            .ok_or_else(|| Error::InvalidCloud("no valid depth reading in the frame".into()))?;
-        let view_world = view_camera.transformed(&frame.camera_in_world);
-        let segmentation = Segmentation {
-            table: Some(PlaneFit {
-                threshold_m: self.config.table_threshold_m,
-                iterations: 200,
-                seed: self.frames_seen,
-                up: Some(Vector3::z()),
-                max_tilt_rad: 0.2,
-            }),
-            robot: robot.bodies.clone(),
-            robot_margin_m: self.config.robot_margin_m,
-            crop: Some(CropRegion::Sphere {
-                centre: robot.fingertip_in_world * nalgebra::Point3::origin(),
-                radius_m: self.config.crop_radius_m,
-            }),
-        };
-        let object = segment_object(&view_world, &segmentation)?;
-        let camera_position = frame.camera_in_world * nalgebra::Point3::origin();
-        let normals = estimate_view_normals(&object, self.config.normal_radius_m, camera_position);
-        Ok((object.with_normals(normals)?, depth))
+        object_view(&self.config, &self.robot_filter, frame, robot, self.frames_seen)
     }
 
     /// Counts `frame` and segments its object view ([`Self::object_view`]); a frame with no
@@ -310,6 +304,12 @@ impl GraspEstimator {
                 tracing::debug!(status = ?r.status, inlier_ratio = r.inlier_ratio, rmse = r.rmse, "plane search: a refined cell");
             }
             let pool: Vec<IcpResult> = results.iter().chain(&found).copied().collect();
+            if pool.iter().all(|r| r.inliers == 0) {
+                return Ok(Observation::Lost(format!(
+                    "none of the view's {} points lies on the object model at any pose the grasp can hold it in (the expected poses and a search of the sliding plane)",
+                    view_world.len()
+                )));
+            }
             chosen = most_plausible(&pool, &expected_world);
         }
         let Some(result) = chosen else {

@@ -29,6 +29,7 @@ mod decide;
 mod estimator;
 mod hypotheses;
 mod motion_gate;
+mod object_view;
 mod outcome;
 mod planning;
 mod push_effect;
@@ -47,7 +48,7 @@ pub use estimator::{Estimate, GraspEstimator, Observation, PerceptionConfig, Pla
 pub use motion_gate::MotionGate;
 pub use replay::{replay, ReplayReport, ReplayedStep};
 pub use reach::{ArmReach, AVOID_RADIUS};
-pub use robot_bodies::gripper_bodies;
+pub use robot_bodies::{gripper_bodies, RobotFilterModel};
 pub use run::{run_session, SessionParts};
 pub use simulated::{run_simulated, simulated_lab, SimArms, SimCamera, SimTruth, SimulatedRun};
 pub use source::{DepthFolder, DepthSource, GroundTruth};

@@ -4,8 +4,8 @@
 //! executed, which push points were avoided) are taken from the recording.
 
 use super::decide;
-use super::estimator::{GraspEstimator, Observation, RobotView};
-use super::robot_bodies::gripper_bodies;
+use super::estimator::{GraspEstimator, Observation};
+use super::robot_bodies::robot_view_at;
 use super::task::Task;
 use super::planning::LoopPlanning;
 use super::{PlanningModel, SessionConfig};
@@ -78,10 +78,7 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
             recorder.robot_state(state)?;
             recorder.depth_frame(record.step, &frame.frame)?;
             let (joints, fingers) = joints_of(state)?;
-            let view = RobotView {
-                fingertip_in_world: decide::fingertip_in_world(&model, robot, &joints, fingers),
-                bodies: gripper_bodies(&model, &joints, fingers),
-            };
+            let view = robot_view_at(&model, robot, state, frame.frame.timestamp)?;
             let observation = match &held_after_look {
                 Some(held) => estimator.observe_held(&frame.frame, &view, held)?,
                 None => estimator.observe(&frame.frame, &view, &expected, &guesses)?,

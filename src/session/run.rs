@@ -3,7 +3,7 @@
 //! the first push → repeat. `open_loop` executes the first plan without feedback (section V).
 
 use super::estimator::{Estimate, GraspEstimator, Observation, RobotView};
-use super::robot_bodies::gripper_bodies;
+use super::robot_bodies::robot_view;
 use super::source::{DepthSource, GroundTruth};
 use super::decide;
 use super::outcome;
@@ -13,7 +13,7 @@ use super::planning::LoopPlanning;
 use super::push_effect::PushEffects;
 use super::SessionConfig;
 use crate::control::{
-    execute_push, turn_held_object, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
+    execute_push, park_pusher, turn_held_object, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
 };
 use crate::geometry::Pose;
 use crate::perception::GraspEstimate;
@@ -411,6 +411,8 @@ impl Session<'_> {
         )?;
         let config = self.robot_config;
         let report = execute_push(&mut self.recorded_arms(), config, &command)?;
+        // With the whole robot in the camera's view, the retreated pusher hides the grasp.
+        self.clock += park_pusher(&mut self.recorded_arms(), config)?;
         let (executed, lines) = match &report {
             PushReport::Unreachable { step, outcome } => (false, vec![format!("unreachable at {step:?}: {outcome:?}")]),
             PushReport::Executed { steps } => {
@@ -435,14 +437,13 @@ impl Session<'_> {
         })
     }
 
-    /// The fingertip frame and the robot's bodies from the joint state (forward kinematics); the
+    /// The fingertip frame and the robot's parts from the joint state (forward kinematics); the
     /// state is recorded.
     fn robot_view(&mut self) -> Result<RobotView> {
         let (q, fingers) = self.joint_state();
         let state = robot_state(&self.model, self.robot_config, &*self.robot, self.clock);
         self.recorder.robot_state(&state)?;
-        let fingertip_in_world = Pose::from(&state.fingertip_in_world);
-        Ok(RobotView { fingertip_in_world, bodies: gripper_bodies(&self.model, &q, fingers) })
+        Ok(robot_view(&self.model, self.robot_config, &q, fingers))
     }
 
     fn record(&mut self, estimate: Option<&Estimate>, plan: Option<&Plan>, push: Option<PushRecord>, decision: &str) -> Result<()> {

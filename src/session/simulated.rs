@@ -74,7 +74,7 @@ impl DualArm for SimArms {
 impl DepthSource for SimCamera {
     fn capture(&mut self, time: f64) -> Result<Option<DepthFrame>> {
         let robot = self.robot.borrow();
-        let mut frame = self.camera.render(robot.world(), self.next_frame, time)?.frame;
+        let mut frame = self.camera.render_lab(robot.world(), &robot.surfaces()?, self.next_frame, time)?.frame;
         self.faults.damage_frame(self.next_frame, &mut frame.depth, frame.intrinsics.width as usize);
         self.next_frame += 1;
         Ok(Some(frame))

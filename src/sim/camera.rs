@@ -2,11 +2,14 @@
 //! casting with parry — the object mesh through its BVH, the grippers' boxes, the table plane —
 //! in parallel over rows, then the noise model of [`DepthNoise`].
 
+use super::artefacts::KinectArtefacts;
 use super::calibration::CalibrationError;
 use super::gripper::SurfaceLabel;
 use super::noise::{row_rng, DepthNoise};
+use super::robot_surfaces::RobotSurface;
 use super::world::World;
 use crate::geometry::Pose;
+use crate::perception::raster::{clip_near, rasterise, PixelRect};
 use crate::perception::{CameraIntrinsics, DepthFrame};
 use crate::{Error, Result};
 use nalgebra::{Point3, Vector3};
@@ -39,6 +42,12 @@ pub struct CameraConfig {
     pub image_down: [f64; 3],
     /// The noise model.
     pub noise: DepthNoise,
+    /// The time-of-flight artefacts: flying pixels, multipath, temporal jitter. Off unless the
+    /// scenario has a `[camera.artefacts]` table (an empty one turns on the Kinect v2 values of
+    /// [`KinectArtefacts::default`]; with them on by default, four session tests fail:
+    /// docs/running.md).
+    #[serde(default = "KinectArtefacts::none")]
+    pub artefacts: KinectArtefacts,
     /// How far the true camera sits from its calibrated pose (the one perception is told),
     /// metres, in a direction drawn from the seed. 0.002 is a good hand-eye calibration; the
     /// default is 0 for now (with 0.002 and 0.3° as defaults, four session tests fail:
@@ -58,6 +67,7 @@ impl Default for CameraConfig {
             eye_offset: [-0.35, -0.25, 0.68],
             image_down: [-1.0, 0.0, 0.0],
             noise: DepthNoise::default(),
+            artefacts: KinectArtefacts::none(),
             calibration_error_m: 0.0,
             calibration_error_deg: 0.0,
         }
@@ -101,8 +111,12 @@ pub struct DepthCamera {
     /// The calibrated pose its frames report (what perception is told).
     reported_in_world: Pose,
     noise: DepthNoise,
+    artefacts: KinectArtefacts,
     seed: u64,
 }
+
+/// Mixed into the seed for the artefacts' draws, so that they leave the noise's stream as it is.
+const ARTEFACT_STREAM: u64 = 0xa27e_fac7_0000_0001;
 
 /// What one ray hit before the noise model: depth along the optical axis, |cos| of the
 /// incidence angle, and the label.
@@ -125,16 +139,24 @@ impl DepthCamera {
         let error = CalibrationError { translation_m: config.calibration_error_m, rotation_deg: config.calibration_error_deg };
         error.validate()?;
         let seed = world.config().seed;
-        let mut camera = Self::with_pose(config.intrinsics, error.true_pose(&calibrated, seed), config.noise.clone(), seed)?;
+        let mut camera = Self::with_pose(config.intrinsics, error.true_pose(&calibrated, seed), config.noise.clone(), seed)?
+            .with_artefacts(config.artefacts.clone())?;
         camera.reported_in_world = calibrated;
         Ok(camera)
     }
 
-    /// A perfectly calibrated camera at an explicit pose.
+    /// The same camera with the time-of-flight `artefacts` (a camera starts without them).
+    pub fn with_artefacts(mut self, artefacts: KinectArtefacts) -> Result<Self> {
+        artefacts.validate()?;
+        self.artefacts = artefacts;
+        Ok(self)
+    }
+
+    /// A perfectly calibrated camera at an explicit pose, without time-of-flight artefacts.
     pub fn with_pose(intrinsics: CameraIntrinsics, camera_in_world: Pose, noise: DepthNoise, seed: u64) -> Result<Self> {
         intrinsics.validate()?;
         noise.validate()?;
-        Ok(Self { intrinsics, camera_in_world, reported_in_world: camera_in_world, noise, seed })
+        Ok(Self { intrinsics, camera_in_world, reported_in_world: camera_in_world, noise, artefacts: KinectArtefacts::none(), seed })
     }
 
     /// The optical frame in the world: where the camera truly is.
@@ -152,15 +174,32 @@ impl DepthCamera {
         self.intrinsics
     }
 
-    /// Renders frame number `frame_index` (which, with the seed, fixes the noise) of `world`.
+    /// Renders frame number `frame_index` (which, with the seed, fixes the noise) of `world`,
+    /// its grippers as the world's boxes (a world without a robot around them).
     pub fn render(&self, world: &World, frame_index: u64, timestamp: f64) -> Result<RenderedFrame> {
-        let hits = self.cast_rays(world);
+        self.render_with(world, None, frame_index, timestamp)
+    }
+
+    /// [`Self::render`] of the lab: the robot's own meshes (`robot`, every link of both arms, the
+    /// body and both grippers) in place of the world's gripper boxes.
+    pub fn render_lab(&self, world: &World, robot: &[RobotSurface], frame_index: u64, timestamp: f64) -> Result<RenderedFrame> {
+        self.render_with(world, Some(robot), frame_index, timestamp)
+    }
+
+    fn render_with(&self, world: &World, robot: Option<&[RobotSurface]>, frame_index: u64, timestamp: f64) -> Result<RenderedFrame> {
+        let hits = self.cast_rays(world, robot);
         let width = self.intrinsics.width as usize;
+        let true_depth: Vec<f64> = hits.iter().map(|h| h.depth).collect();
+        let artefacts = Artefacts {
+            multipath: self.artefacts.multipath_bias(&true_depth, width),
+            frame_offset: self.artefacts.frame_offset(&mut row_rng(self.seed ^ ARTEFACT_STREAM, frame_index, u32::MAX)),
+        };
         let mut depth = vec![0u16; hits.len()];
         depth.par_chunks_mut(width).enumerate().for_each(|(row, out)| {
             let mut rng = row_rng(self.seed, frame_index, row as u32);
+            let mut artefact_rng = row_rng(self.seed ^ ARTEFACT_STREAM, frame_index, row as u32);
             for (col, value) in out.iter_mut().enumerate() {
-                *value = self.reading(&hits, row, col, &mut rng);
+                *value = self.reading(&hits, &artefacts, row, col, (&mut rng, &mut artefact_rng));
             }
         });
         let labels = hits.iter().map(|h| h.label).collect();
@@ -168,12 +207,14 @@ impl DepthCamera {
         Ok(RenderedFrame { frame, labels })
     }
 
-    /// The raw depth units of one pixel after the noise model (0 = no reading). The noise draw
-    /// happens for every pixel so that a dropout does not shift the stream of its neighbours.
-    fn reading(&self, hits: &[Hit], row: usize, col: usize, rng: &mut impl Rng) -> u16 {
+    /// The raw depth units of one pixel after the noise model and the artefacts (0 = no
+    /// reading). The noise draw happens for every pixel so that a dropout does not shift the
+    /// stream of its neighbours; the artefacts draw from a stream of their own.
+    fn reading(&self, hits: &[Hit], artefacts: &Artefacts, row: usize, col: usize, (rng, artefact_rng): (&mut impl Rng, &mut impl Rng)) -> u16 {
         let width = self.intrinsics.width as usize;
         let height = self.intrinsics.height as usize;
-        let hit = hits[row * width + col];
+        let index = row * width + col;
+        let hit = hits[index];
         let gaussian: f64 = rng.sample(StandardNormal);
         let jump = self.noise.discontinuity_jump;
         let neighbours = [
@@ -183,20 +224,31 @@ impl DepthCamera {
             (col + 1 < width).then(|| row * width + col + 1),
         ];
         let continuous = |i: usize| (hits[i].depth - hit.depth).abs() <= jump;
-        let at_edge = neighbours.into_iter().flatten().any(|i| !continuous(i));
-        if !self.noise.in_range(hit.depth) || !self.noise.readable_at_incidence(hit.cos_incidence) || at_edge {
+        let across = neighbours.into_iter().flatten().filter(|&i| !continuous(i)).map(|i| hits[i].depth);
+        let farthest_across = across.clone().filter(|z| z.is_finite()).max_by(|a, b| (a - hit.depth).abs().total_cmp(&(b - hit.depth).abs()));
+        let at_edge = across.count() > 0;
+        if !self.noise.in_range(hit.depth) || !self.noise.readable_at_incidence(hit.cos_incidence) {
             return 0;
         }
-        let noisy = hit.depth + self.noise.sigma(hit.depth) * gaussian;
+        let surface = if at_edge {
+            match self.artefacts.flying_depth(hit.depth, farthest_across.unwrap_or(f64::INFINITY), artefact_rng) {
+                Some(mixed) => mixed,
+                None => return 0,
+            }
+        } else {
+            hit.depth + artefacts.multipath.get(index).copied().unwrap_or(0.0)
+        };
+        let noisy = surface + artefacts.frame_offset + self.noise.sigma(surface) * gaussian;
         let units = (noisy / self.intrinsics.depth_scale).round();
         if units >= 1.0 && units <= f64::from(u16::MAX) { units as u16 } else { 0 }
     }
 
-    /// The noiseless hit of every pixel's ray, row-major. Each body is only cast against by the
-    /// pixels of its projected bounding box.
-    fn cast_rays(&self, world: &World) -> Vec<Hit> {
+    /// The noiseless hit of every pixel's ray, row-major: the object, the table, and the robot's
+    /// meshes or, without them, the world's gripper boxes. Each body is only cast against by the
+    /// pixels of its projected bounding box; the robot is rasterised ([`Self::draw_robot`]).
+    fn cast_rays(&self, world: &World, robot: Option<&[RobotSurface]>) -> Vec<Hit> {
         let world_in_camera = self.camera_in_world.inverse();
-        let boxes = world.gripper_boxes();
+        let boxes = if robot.is_some() { Vec::new() } else { world.gripper_boxes() };
         let mut bodies: Vec<(&dyn Shape, Pose, SurfaceLabel)> =
             vec![(world.object().mesh() as &dyn Shape, world_in_camera * world.object_in_world(), SurfaceLabel::Object)];
         bodies.extend(boxes.iter().map(|b| (&b.shape as &dyn Shape, world_in_camera * b.box_in_world, b.label)));
@@ -234,19 +286,51 @@ impl DepthCamera {
                 }
             }
         });
+        if let Some(robot) = robot {
+            self.draw_robot(robot, max_depth, &mut hits);
+        }
         hits
+    }
+
+    /// Draws the robot's meshes over the hits where they are nearer: each triangle rasterised
+    /// (the same depth as a ray would find, at the pixel centres; ray casting the ~60,000
+    /// triangles of both arms over a third of the image took seconds a frame).
+    fn draw_robot(&self, robot: &[RobotSurface], max_depth: f64, hits: &mut [Hit]) {
+        let world_in_camera = self.camera_in_world.inverse();
+        let k = &self.intrinsics;
+        let (image, width) = (PixelRect::image(k), k.width as usize);
+        let mut vertices = Vec::new();
+        for part in robot {
+            let to_camera = world_in_camera * part.pose_in_world;
+            vertices.clear();
+            vertices.extend(part.mesh.vertices().iter().map(|v| to_camera * v));
+            for triangle in part.mesh.indices() {
+                let corners = triangle.map(|i| vertices[i as usize]);
+                let Some(normal) = (corners[1] - corners[0]).cross(&(corners[2] - corners[0])).try_normalize(1e-15) else { continue };
+                for piece in clip_near(&corners).iter().flatten() {
+                    rasterise(piece, k, &image, |col, row, depth| {
+                        let hit = &mut hits[row * width + col];
+                        if depth < hit.depth && depth <= max_depth {
+                            let direction = Vector3::new((col as f64 - k.cx) / k.fx, (row as f64 - k.cy) / k.fy, 1.0);
+                            let cos_incidence = normal.dot(&direction).abs() / direction.norm();
+                            *hit = Hit { depth, cos_incidence, label: part.label };
+                        }
+                    });
+                }
+            }
+        }
     }
 
     /// The pixels that can see a body with this camera-frame bounding box (all of them when it
     /// reaches behind the image plane), `None` when none can.
-    fn pixel_bounds(&self, aabb: &Aabb) -> Option<PixelBounds> {
+    fn pixel_bounds(&self, aabb: &Aabb) -> Option<PixelRect> {
         let k = &self.intrinsics;
         let (last_col, last_row) = (f64::from(k.width - 1), f64::from(k.height - 1));
         if aabb.maxs.z <= 0.0 {
             return None;
         }
         if aabb.mins.z <= 1e-9 {
-            return Some(PixelBounds { cols: (0, k.width as usize - 1), rows: (0, k.height as usize - 1) });
+            return Some(PixelRect::image(k));
         }
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for corner in aabb.vertices() {
@@ -261,24 +345,19 @@ impl DepthCamera {
             return None;
         }
         let clamp = |v: f64, last: f64| v.clamp(0.0, last) as usize;
-        Some(PixelBounds {
+        Some(PixelRect {
             cols: (clamp(lo[0], last_col), clamp(hi[0], last_col)),
             rows: (clamp(lo[1], last_row), clamp(hi[1], last_row)),
         })
     }
 }
 
-/// An inclusive rectangle of pixels.
-#[derive(Debug, Clone, Copy)]
-struct PixelBounds {
-    cols: (usize, usize),
-    rows: (usize, usize),
-}
-
-impl PixelBounds {
-    fn contains(&self, col: usize, row: usize) -> bool {
-        (self.cols.0..=self.cols.1).contains(&col) && (self.rows.0..=self.rows.1).contains(&row)
-    }
+/// The artefacts of one frame that are not drawn per pixel.
+struct Artefacts {
+    /// Each pixel's multipath bias, metres (empty: none).
+    multipath: Vec<f64>,
+    /// The depth offset of the whole frame, metres.
+    frame_offset: f64,
 }
 
 #[cfg(test)]

@@ -33,6 +33,8 @@ pub enum SurfaceLabel {
     GraspingGripper,
     /// The pushing gripper (fingers or body).
     Pusher,
+    /// An arm link or the robot's body.
+    RobotArm,
     /// The table plane.
     Table,
 }

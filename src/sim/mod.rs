@@ -76,11 +76,16 @@
 //! # The camera ([`DepthCamera`])
 //!
 //! A pinhole with Kinect v2 intrinsics ([`CameraConfig`]), rendering by ray casting with parry
-//! (the object's TriMesh through its BVH, the grippers' boxes, the table half-space), in
-//! parallel over rows with rayon, each body only over the pixels of its projected bounding box.
+//! (the object's TriMesh through its BVH, the table half-space, and the robot: every link of
+//! both arms, the body and both grippers from the YuMi URDF's meshes at the simulator's joints
+//! ([`DepthCamera::render_lab`], [`SimRobot::surfaces`]) or, for a bare world, the grippers'
+//! boxes), in parallel over rows with rayon, each body only over the pixels of its projected
+//! bounding box.
 //! [`DepthNoise`]: σ(z) = 1.5 mm · z², no reading beyond 78° incidence, at depth jumps over 2 cm
 //! between 4-neighbours, or outside 0.5-4.5 m. Noise is a pure function of (seed, frame index,
-//! pixel). The output is a [`crate::perception::DepthFrame`] plus per-pixel [`SurfaceLabel`]s.
+//! pixel). On top of it, the time-of-flight artefacts of [`KinectArtefacts`] (`[camera.artefacts]`):
+//! flying pixels mixed across depth edges, a multipath bias in concave corners and a per-frame
+//! depth jitter, drawn from a stream of their own. The output is a [`crate::perception::DepthFrame`] plus per-pixel [`SurfaceLabel`]s.
 //! Release timing: about 20 ms per 512×424 frame of a hammer on two cores (`benches/sim.rs`).
 //!
 //! # Faults
@@ -89,6 +94,7 @@
 //! a separate `[faults]` table will act on the world from outside [`World::move_grippers`] and
 //! on the frames from outside [`DepthCamera::render`]. [`GripperState`] is recorded for them.
 
+mod artefacts;
 mod calibration;
 mod camera;
 mod config;
@@ -100,10 +106,12 @@ mod noise;
 mod objects;
 mod push;
 mod robot;
+mod robot_surfaces;
 mod surface;
 mod world;
 mod world_faults;
 
+pub use artefacts::KinectArtefacts;
 pub use calibration::CalibrationError;
 pub use camera::{CameraConfig, DepthCamera, RenderedFrame};
 pub use config::{GripperGeometry, SimConfig};
@@ -115,5 +123,6 @@ pub use noise::DepthNoise;
 pub use objects::{ObjectModel, Part, ProceduralShape};
 pub use push::{PlanarMotion, PushErrors};
 pub use robot::{grasp_pose, sim_pusher_in_control_pusher, SimRobot};
+pub use robot_surfaces::{robot_surfaces, RobotSurface};
 pub use surface::{settle_on_surface, slide_on_surface, surface_offset, Slide};
 pub use world::{PusherStepReport, World};

@@ -183,6 +183,12 @@ impl SimRobot {
         self.border_stops
     }
 
+    /// The robot's parts as the camera sees them, at the current joints (the world frame is the
+    /// robot base frame).
+    pub fn surfaces(&self) -> Result<Vec<super::RobotSurface>> {
+        super::robot_surfaces(&self.model, &self.q, self.finger_positions, self.grasping_arm)
+    }
+
     /// The controller's pusher frame P in the world (FK of the pusher arm, fingers closed).
     pub fn control_pusher_in_world(&self) -> Pose {
         pusher_world(&self.model, self.pusher_arm(), &self.q, &Pose::identity())

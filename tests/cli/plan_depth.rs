@@ -5,7 +5,7 @@ use crate::support::repo_path;
 use inhand::perception::{write_depth_png, DepthFrame};
 use inhand::scenario::Scenario;
 use inhand::session::{simulated_lab, DepthSource, Task};
-use inhand::sim::{CameraConfig, DepthCamera, SurfaceLabel};
+use inhand::sim::{CameraConfig, DepthCamera, KinectArtefacts, SurfaceLabel};
 use nalgebra::Point3;
 use std::process::Command;
 
@@ -16,7 +16,10 @@ fn plan_runs_on_a_segmented_depth_frame_in_the_camera_frame() {
     let (arms, mut camera_source) = simulated_lab(&scenario, &task, 1).unwrap();
     let robot = arms.simulator();
     let world = robot.world();
-    let camera = DepthCamera::new(&CameraConfig::default(), world).unwrap();
+    // Without the time-of-flight artefacts: the plan is compared with the full model's, which
+    // needs the outline as it is (with them, mixed pixels along the bottle's outline make borders
+    // with other normals, and the plan is one diagonal push to the goal).
+    let camera = DepthCamera::new(&CameraConfig { artefacts: KinectArtefacts::none(), ..CameraConfig::default() }, world).unwrap();
     let rendered = camera.render(world, 0, 0.0).unwrap();
     assert!(camera_source.capture(0.0).unwrap().is_some());
     let dir = tempfile::tempdir().unwrap();

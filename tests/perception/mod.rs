@@ -1,10 +1,13 @@
 //! Perception tests: depth I/O on a real frame, segmentation, ICP, fusion and the grasp estimate,
 //! on views rendered by a small ray-casting pinhole camera ([`render`]).
 
+mod artefacts;
 mod depth_io;
 mod fusion;
 mod grasp;
 mod icp;
+mod lab;
 mod planar_icp;
 mod render;
 mod segment;
+mod urdf_filter;

@@ -1,15 +1,15 @@
-//! Segmentation: the table, the robot's own grippers and everything outside the grasp region go.
+//! Segmentation: the table and everything outside the grasp region go (the robot went before,
+//! from the depth image: `tests/perception/urdf_filter.rs`).
 
 use inhand::cloud::PointCloud;
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Point3, Vector3};
-use inhand::parry3d::shape::{Cuboid, SharedShape};
-use inhand::perception::{CropRegion, PlaneFit, RobotBody, Segmentation, crop, fit_plane, segment_object};
+use inhand::perception::{CropRegion, PlaneFit, Segmentation, crop, fit_plane, segment_object};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A world-frame scene: a noisy table at z = 0 (1 m × 1 m), a 6 cm cube centred at (0, 0, 0.1)
-/// held above the table, a gripper finger box 3 mm from the cube's +x face, and clutter at x = 0.4.
+/// held above the table, and clutter at x = 0.4.
 struct Scene {
     cloud: PointCloud,
     object_points: usize,
@@ -34,12 +34,6 @@ fn scene() -> Scene {
             object_points += 2;
         }
     }
-    // The finger: a 2 × 7 × 7 cm box from x = 0.031, touching the cube's +x side, seen on its top.
-    for i in 0..10 {
-        for j in 0..35 {
-            points.push(Point3::new(0.031 + i as f64 * 0.002, -0.035 + j as f64 * 0.002, 0.135));
-        }
-    }
     for i in 0..50 {
         points.push(Point3::new(0.4, -0.1 + i as f64 * 0.004, 0.05));
     }
@@ -49,24 +43,14 @@ fn scene() -> Scene {
 #[test]
 fn segmentation_keeps_only_the_object() {
     let scene = scene();
-    let finger = RobotBody {
-        shape: SharedShape::new(Cuboid::new(Vector3::new(0.01, 0.035, 0.035))),
-        pose: Pose::translation(0.041, 0.0, 0.1),
-    };
     let segmentation = Segmentation {
         table: Some(PlaneFit { up: Some(Vector3::z()), ..PlaneFit::default() }),
-        robot: vec![finger],
-        robot_margin_m: 0.0055,
         crop: Some(CropRegion::Sphere { centre: Point3::new(0.0, 0.0, 0.1), radius_m: 0.15 }),
     };
     let object = segment_object(&scene.cloud, &segmentation).expect("the object remains");
-    // The cube's points within 5.5 mm of the finger (x ≥ 0.026) go with it; nothing else of the cube.
-    let near_finger = object.points().iter().filter(|p| p.x > 0.025).count();
-    assert_eq!(near_finger, 0);
     let cube = |p: &Point3<f64>| p.x.abs() <= 0.0301 && p.y.abs() <= 0.0301 && (0.069..=0.1301).contains(&p.z);
     assert!(object.points().iter().all(cube), "only cube points remain");
-    let expected = scene.object_points - 2 * 30 * 2; // the cube columns at x ≥ 0.026 (x = 0.026, 0.028)
-    assert_eq!(object.len(), expected);
+    assert_eq!(object.len(), scene.object_points);
 }
 
 #[test]

@@ -21,33 +21,36 @@ fn successes(stem: &str) -> (u64, u64) {
     (closed, open)
 }
 
-/// The closed loop reaches the goal in at least 95 % of the runs; the open loop, on the same
-/// seeds, in at least 3 runs of 20 fewer (measured: 15 or 16 of 20 against 20 of 20).
-fn assert_closed_loop_wins(stem: &str) {
+/// The closed loop reaches the goal in at least `min_closed` of the 20 runs; the open loop, on
+/// the same seeds, in at least `margin` runs fewer.
+fn assert_closed_loop_wins(stem: &str, min_closed: u64, margin: u64) {
     let (closed, open) = successes(stem);
     eprintln!("{stem}: closed loop {closed}/{SEEDS}, open loop {open}/{SEEDS} with slip 0.3");
-    assert!(closed * 100 >= 95 * SEEDS, "{stem}: closed loop reached the goal in only {closed} of {SEEDS} runs");
-    assert!(open + 3 <= closed, "{stem}: open loop {open}/{SEEDS} is not clearly below closed loop {closed}/{SEEDS}");
+    assert!(closed >= min_closed, "{stem}: closed loop reached the goal in only {closed} of {SEEDS} runs");
+    assert!(open + margin <= closed, "{stem}: open loop {open}/{SEEDS} is not clearly below closed loop {closed}/{SEEDS}");
 }
 
 #[test]
 fn closed_loop_beats_open_loop_on_the_hammer_with_slip() {
-    assert_closed_loop_wins("paper_hammer");
+    assert_closed_loop_wins("paper_hammer", 19, 3);
 }
 
 #[test]
 fn closed_loop_beats_open_loop_on_the_glue_bottle_with_slip() {
-    assert_closed_loop_wins("paper_glue_bottle");
+    assert_closed_loop_wins("paper_glue_bottle", 19, 3);
 }
 
 #[test]
 fn closed_loop_beats_open_loop_on_the_plug_box_with_slip() {
-    assert_closed_loop_wins("paper_plug_box");
+    assert_closed_loop_wins("paper_plug_box", 19, 3);
 }
 
 #[test]
 fn closed_loop_beats_open_loop_on_the_spatula_with_slip() {
-    assert_closed_loop_wins("paper_spatula");
+    // With the whole robot in view the closed loop reached 18/20 while the retreated pusher's arm
+    // stayed where it was (seeds 9 and 15: it hid half of the thin blade); parked after each push
+    // it reaches 20/20, as when the camera saw only the grippers.
+    assert_closed_loop_wins("paper_spatula", 19, 3);
 }
 
 #[test]

@@ -3,7 +3,7 @@
 use super::fixtures::*;
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Point3, Vector3};
-use inhand::sim::{CameraConfig, DepthCamera, DepthNoise, RenderedFrame, SimConfig, SurfaceLabel, World};
+use inhand::sim::{CameraConfig, DepthCamera, DepthNoise, KinectArtefacts, RenderedFrame, SimConfig, SurfaceLabel, World};
 
 fn world() -> World {
     box_world(SimConfig::default(), pusher_at(Point3::new(0.0, -0.15, 0.0), -Vector3::y()))
@@ -72,10 +72,10 @@ fn grasping_finger_occludes_the_box_under_it() {
 }
 
 #[test]
-fn depth_discontinuities_at_the_box_outline_give_no_reading() {
+fn depth_discontinuities_at_the_box_outline_give_no_reading_or_with_the_artefacts_a_flying_pixel() {
     let world = world();
-    let noisy = render(&world, &CameraConfig::default(), 0);
-    let exact = render(&world, &CameraConfig { noise: DepthNoise::none(), ..CameraConfig::default() }, 0);
+    let noisy = render(&world, &CameraConfig { artefacts: KinectArtefacts::none(), ..CameraConfig::default() }, 0);
+    let exact = render(&world, &CameraConfig { noise: DepthNoise::none(), artefacts: KinectArtefacts::none(), ..CameraConfig::default() }, 0);
     let width = noisy.frame.intrinsics.width as usize;
     let outline: Vec<usize> = (1..noisy.labels.len() - 1)
         .filter(|&i| noisy.labels[i] == SurfaceLabel::Object && noisy.labels[i + 1] == SurfaceLabel::Table && i % width + 1 < width)
@@ -83,12 +83,19 @@ fn depth_discontinuities_at_the_box_outline_give_no_reading() {
     assert!(outline.len() > 10, "the box's right edge spans many rows");
     assert!(outline.iter().all(|&i| noisy.frame.depth[i] == 0 && noisy.frame.depth[i + 1] == 0));
     assert!(outline.iter().all(|&i| exact.frame.depth[i] != 0));
+    // With the Kinect v2's artefacts about half of the edge pixels (probability 0.5) read a depth
+    // between the box's and the table's.
+    let flying = render(&world, &CameraConfig { artefacts: KinectArtefacts::default(), ..CameraConfig::default() }, 0);
+    let between = |j: usize, (near, far): (u16, u16)| flying.frame.depth[j] > near + 3 && flying.frame.depth[j] + 3 < far;
+    let sides = |i: usize| (exact.frame.depth[i], exact.frame.depth[i + 1]);
+    let mixed = outline.iter().flat_map(|&i| [i, i + 1].map(|j| between(j, sides(i)))).filter(|m| *m).count();
+    assert!(mixed * 10 >= outline.len() * 2 * 3, "{mixed} of {} edge pixels mixed", 2 * outline.len());
 }
 
 #[test]
 fn table_depth_noise_has_the_configured_sigma() {
     let world = world();
-    let frame = render(&world, &looking_down(), 3);
+    let frame = render(&world, &CameraConfig { artefacts: KinectArtefacts::none(), ..looking_down() }, 3);
     let camera_height = frame.frame.camera_in_world.translation.z;
     let table_depth = camera_height - world.table_height();
     let residuals: Vec<f64> = (0..frame.labels.len())
