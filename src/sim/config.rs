@@ -22,6 +22,12 @@ pub struct SimConfig {
     /// Contact translation induced per radian of rotation (RMS length of the in-plane vector),
     /// m/rad.
     pub coupling_m_per_rad: f64,
+    /// Coulomb friction coefficient at the push contact ([`super::friction`]): a pusher moving at
+    /// more than atan μ from the border's normal slides along it, and the object moves less and
+    /// turns. 0.3 is the figure for the YuMi's fingers on the shipped objects; the default
+    /// is `inf` (never slides) for now: with 0.3 the spatula's closed loop reaches its goal in 6
+    /// of 20 runs (20 without), its rotation pushes sliding (docs/running.md).
+    pub push_friction: f64,
     /// Seed of the push errors and of the camera noise (`--seed` overrides it).
     pub seed: u64,
     /// The pusher touches the object when closer than this (or penetrating), metres.
@@ -46,6 +52,7 @@ impl Default for SimConfig {
             rotation_slip: 0.10,
             coupling_rad_per_m: 0.3,
             coupling_m_per_rad: 0.003,
+            push_friction: f64::INFINITY,
             seed: 1,
             contact_tolerance: 1e-4,
             slice_half_thickness: 0.008,
@@ -57,9 +64,17 @@ impl Default for SimConfig {
 }
 
 impl SimConfig {
-    /// The same configuration with every push error zero (the object follows the pusher exactly).
+    /// The same configuration with every push error zero and a push contact that never slides
+    /// (the object follows the pusher exactly).
     pub fn exact() -> Self {
-        Self { slip: 0.0, rotation_slip: 0.0, coupling_rad_per_m: 0.0, coupling_m_per_rad: 0.0, ..Self::default() }
+        Self {
+            slip: 0.0,
+            rotation_slip: 0.0,
+            coupling_rad_per_m: 0.0,
+            coupling_m_per_rad: 0.0,
+            push_friction: f64::INFINITY,
+            ..Self::default()
+        }
     }
 
     /// Checks that every value is usable.
@@ -76,6 +91,9 @@ impl SimConfig {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(Error::InvalidConfig(format!("sim.{name} = {value} must be finite and >= 0")));
             }
+        }
+        if !(self.push_friction >= 0.0) {
+            return Err(Error::InvalidConfig(format!("sim.push_friction = {} must be >= 0 (inf: never slides)", self.push_friction)));
         }
         if !(self.slice_half_thickness.is_finite() && self.slice_half_thickness > 0.0) {
             return Err(Error::InvalidConfig(format!(
@@ -145,6 +163,10 @@ mod tests {
         assert!(toml::from_str::<SimConfig>("slipp = 0.1").is_err());
         let negative: SimConfig = toml::from_str("slip = -0.1").unwrap();
         assert!(negative.validate().is_err());
+        assert_eq!(config.push_friction, f64::INFINITY);
+        let frictional: SimConfig = toml::from_str("push_friction = 0.3").unwrap();
+        assert!(frictional.validate().is_ok());
+        assert!(toml::from_str::<SimConfig>("push_friction = nan").unwrap().validate().is_err());
         assert!(SimConfig::default().validate().is_ok());
     }
 }

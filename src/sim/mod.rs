@@ -59,7 +59,11 @@
 //! (error-free) pose, so an object that slips ahead of the pusher or lags behind it does not end
 //! the episode; the pusher may therefore penetrate (or leave a gap to) the actual object by the
 //! slip, a few millimetres per push. With all errors zero ([`SimConfig::exact`]) the object
-//! follows the pusher exactly.
+//! follows a pusher that presses within the friction cone exactly.
+//!
+//! Before the errors, Coulomb friction at the push contact ([`SimConfig::push_friction`], the
+//! `friction` module) decides what the contact passes on: a pusher moving at more than atan μ
+//! from the border's normal slides along the border, and the object moves less and turns.
 //!
 //! After every move the contact is put back on the object's slice ([`settle_on_surface`]: the
 //! surface found along z_F within ±ε of the fingertip), and a slide that would leave the slice
@@ -100,6 +104,7 @@ mod camera;
 mod config;
 mod contact;
 mod faults;
+mod friction;
 mod grasp;
 mod gripper;
 mod noise;

@@ -5,6 +5,7 @@ use super::config::SimConfig;
 use super::contact::{is_inside, tip_contact, PusherContact};
 use super::gripper::{GripperBox, GripperState};
 use super::objects::ObjectModel;
+use super::friction::frictional_motion;
 use super::push::{PlanarMotion, PushErrors};
 use super::surface::{settle_on_surface, slide_on_surface};
 use crate::geometry::Pose;
@@ -297,9 +298,11 @@ impl World {
         };
         let mesh = self.object.mesh();
         let epsilon = self.config.slice_half_thickness;
+        // What the contact passes on: the pusher's motion, or less where it slides (friction).
+        let passed = frictional_motion(&pusher_motion, &contact, self.config.push_friction);
         episode.nominal_object_in_fingertip =
-            slide_on_surface(mesh, &episode.nominal_object_in_fingertip, &pusher_motion, epsilon).object_in_fingertip;
-        let slide = slide_on_surface(mesh, &self.object_in_fingertip, &episode.errors.object_motion(&pusher_motion), epsilon);
+            slide_on_surface(mesh, &episode.nominal_object_in_fingertip, &passed, epsilon).object_in_fingertip;
+        let slide = slide_on_surface(mesh, &self.object_in_fingertip, &episode.errors.object_motion(&passed), epsilon);
         self.object_in_fingertip = slide.object_in_fingertip;
         self.episode = Some(episode);
         PusherStepReport {

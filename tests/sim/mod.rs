@@ -2,6 +2,7 @@
 
 mod camera;
 mod fixtures;
+mod friction;
 mod push;
 mod robot;
 mod world;

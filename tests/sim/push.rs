@@ -192,7 +192,10 @@ fn rotational_slip_and_coupled_translation_match_the_configured_magnitudes() {
     let mut slips = Vec::new();
     let mut shifts_squared = Vec::new();
     for seed in 0..PUSHES {
-        let mut world = box_world(SimConfig { seed, ..config.clone() }, pusher_on_minus_y_face());
+        // The orbit meets the −y face at 45°: a contact that never slides (`friction.rs` is the
+        // test of friction), so only the slip model turns it off the plan.
+        let frictionless = SimConfig { seed, push_friction: f64::INFINITY, ..config.clone() };
+        let mut world = box_world(frictionless, pusher_on_minus_y_face());
         orbit_in_steps(&mut world, -0.3, 3);
         let (p, alpha) = planar_grasp(&world, TOP_CENTRE);
         slips.push(wrap_angle(alpha) / 0.3 - 1.0);
