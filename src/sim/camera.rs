@@ -371,6 +371,11 @@ mod tests {
         assert_eq!(config.noise.sigma_at_1m, 0.002);
         assert_eq!(config.noise.grazing_limit_deg, DepthNoise::default().grazing_limit_deg);
         assert!(toml::from_str::<CameraConfig>("eye_ofset = [0.0, 0.0, 1.0]").is_err());
+        // The time-of-flight artefacts are off without their table; an empty one turns on the
+        // Kinect v2 values, and a key overrides one of them.
+        assert_eq!(config.artefacts, KinectArtefacts::none());
+        let kinect: CameraConfig = toml::from_str("[artefacts]\nmultipath_gain = 0.2").unwrap();
+        assert_eq!(kinect.artefacts, KinectArtefacts { multipath_gain: 0.2, ..KinectArtefacts::default() });
         let grasp = Point3::new(0.4, 0.1, 0.3);
         let camera_in_world = config.camera_in_world(&grasp).unwrap();
         let eye = grasp + Vector3::new(-0.35, -0.25, 0.68);
