@@ -411,8 +411,6 @@ impl Session<'_> {
         )?;
         let config = self.robot_config;
         let report = execute_push(&mut self.recorded_arms(), config, &command)?;
-        // With the whole robot in the camera's view, the retreated pusher hides the grasp.
-        self.clock += park_pusher(&mut self.recorded_arms(), config)?;
         let (executed, lines) = match &report {
             PushReport::Unreachable { step, outcome } => (false, vec![format!("unreachable at {step:?}: {outcome:?}")]),
             PushReport::Executed { steps } => {
@@ -422,6 +420,9 @@ impl Session<'_> {
                 (true, steps.iter().map(|s| format!("{:?}: {:?}", s.step, s.outcome)).collect())
             }
         };
+        // With the whole robot in the camera's view, the retreated pusher hides the grasp. (After
+        // the push's time is on the clock: the states recorded on the way carry later stamps.)
+        self.clock += park_pusher(&mut self.recorded_arms(), config)?;
         tracing::info!(step = self.step, executed, "push {index}: {}", lines.join("; "));
         if executed {
             self.pushes += 1;
