@@ -80,25 +80,22 @@ impl CellGrid {
 
     /// The cells whose centres lie within `radius` (plus one cell) of `p`, row by row.
     pub(super) fn cells_near(&self, p: Vector2<f64>, radius: f64) -> impl Iterator<Item = usize> + '_ {
+        self.cells_near_centred(p, radius).map(|(c, _)| c)
+    }
+
+    /// [`CellGrid::cells_near`] with each cell's centre (computed from its row and column, not
+    /// from its index: this runs for every border cell of an index).
+    pub(super) fn cells_near_centred(&self, p: Vector2<f64>, radius: f64) -> impl Iterator<Item = (usize, Vector2<f64>)> + '_ {
         let to_cell = |v: f64, o: i64, n: usize| ((v / self.cell - o as f64).floor().max(0.0) as usize).min(n - 1);
         let (i0, i1) = (to_cell(p.x - radius, self.i0, self.width), to_cell(p.x + radius, self.i0, self.width));
         let (j0, j1) = (to_cell(p.y - radius, self.j0, self.height), to_cell(p.y + radius, self.j0, self.height));
         let r2 = (radius + self.cell) * (radius + self.cell);
+        let centre = move |i: usize, j: usize| {
+            Vector2::new(((i as i64 + self.i0) as f64 + 0.5) * self.cell, ((j as i64 + self.j0) as f64 + 0.5) * self.cell)
+        };
         (j0..=j1)
-            .flat_map(move |j| (i0..=i1).map(move |i| j * self.width + i))
-            .filter(move |&c| (self.center(c) - p).norm_squared() <= r2)
-    }
-
-    /// The four edge neighbours of `c` (`None` beyond the grid).
-    pub(super) fn neighbours4(&self, c: usize) -> impl Iterator<Item = Option<usize>> + '_ {
-        [(1, 0), (-1, 0), (0, 1), (0, -1)].into_iter().map(move |(di, dj)| self.offset(c, di, dj))
-    }
-
-    /// The eight neighbours of `c` (`None` beyond the grid).
-    pub(super) fn neighbours8(&self, c: usize) -> impl Iterator<Item = Option<usize>> + '_ {
-        [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
-            .into_iter()
-            .map(move |(di, dj)| self.offset(c, di, dj))
+            .flat_map(move |j| (i0..=i1).map(move |i| (j * self.width + i, centre(i, j))))
+            .filter(move |(_, centre)| (centre - p).norm_squared() <= r2)
     }
 
     /// The cell `di`, `dj` away from `c`, if in the grid.
@@ -109,28 +106,129 @@ impl CellGrid {
     }
 }
 
-/// The direction of the line through `points` (principal axis), or `None` when they do not lie
-/// along a line (the smaller principal variance is not small against the larger).
-pub(super) fn line_direction(points: &[Vector2<f64>]) -> Option<Vector2<f64>> {
-    if points.len() < 2 {
-        return None;
+/// A block of a grid's cells: columns `i0..i1` and rows `j0..j1`. The footprint's operations run
+/// on the block around the data (a partial view's grid keeps a wide empty margin).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct CellRect {
+    i0: usize,
+    i1: usize,
+    j0: usize,
+    j1: usize,
+}
+
+impl CellRect {
+    /// The smallest block holding every set cell of a grid `width` wide; `None` when none is.
+    pub(super) fn bounding(cells: &[bool], width: usize) -> Option<Self> {
+        let mut found: Option<Self> = None;
+        for (j, row) in cells.chunks_exact(width).enumerate() {
+            let Some(first) = row.iter().position(|&set| set) else { continue };
+            let last = row.iter().rposition(|&set| set).unwrap_or(first);
+            let rect = found.get_or_insert(Self { i0: first, i1: last + 1, j0: j, j1: j + 1 });
+            rect.i0 = rect.i0.min(first);
+            rect.i1 = rect.i1.max(last + 1);
+            rect.j1 = j + 1;
+        }
+        found
     }
-    let mean = points.iter().sum::<Vector2<f64>>() / points.len() as f64;
-    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for p in points {
-        let d = p - mean;
-        sxx += d.x * d.x;
-        sxy += d.x * d.y;
-        syy += d.y * d.y;
+
+    /// The block grown by `by` cells on every side, within a grid of `width` × `height`.
+    pub(super) fn grown(&self, by: usize, width: usize, height: usize) -> Self {
+        Self {
+            i0: self.i0.saturating_sub(by),
+            i1: (self.i1 + by).min(width),
+            j0: self.j0.saturating_sub(by),
+            j1: (self.j1 + by).min(height),
+        }
     }
-    let half_trace = (sxx + syy) / 2.0;
-    let spread = (((sxx - syy) / 2.0).powi(2) + sxy * sxy).sqrt();
-    let (large, small) = (half_trace + spread, half_trace - spread);
-    if large <= 0.0 || small > 0.1 * large {
-        return None;
+
+    /// Columns.
+    pub(super) fn width(&self) -> usize {
+        self.i1 - self.i0
     }
-    let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
-    Some(Vector2::new(angle.cos(), angle.sin()))
+
+    /// Rows.
+    pub(super) fn height(&self) -> usize {
+        self.j1 - self.j0
+    }
+
+    /// The grid's indices of the block's cells, row by row (ascending).
+    pub(super) fn cells(&self, width: usize) -> impl Iterator<Item = usize> + use<> {
+        let (i0, i1) = (self.i0, self.i1);
+        (self.j0..self.j1).flat_map(move |j| (j * width + i0)..(j * width + i1))
+    }
+
+    /// The block's values of a grid `width` wide, row by row.
+    pub(super) fn extract<T: Copy>(&self, cells: &[T], width: usize) -> Vec<T> {
+        self.cells(width).map(|c| cells[c]).collect()
+    }
+
+    /// Writes a block's values (as [`CellRect::extract`] gives them) into a grid `width` wide.
+    pub(super) fn insert<T: Copy>(&self, block: &[T], cells: &mut [T], width: usize) {
+        for (c, &value) in self.cells(width).zip(block) {
+            cells[c] = value;
+        }
+    }
+}
+
+/// The cells of a boolean grid with one of their four edge neighbours unset, and those with one
+/// of their eight neighbours unset (cells beyond the grid count as unset): the set's border lines.
+pub(super) fn border_cells(cells: &[bool], width: usize, height: usize) -> (Vec<bool>, Vec<bool>) {
+    let set = |i: isize, j: isize| i >= 0 && j >= 0 && (i as usize) < width && (j as usize) < height && cells[j as usize * width + i as usize];
+    let (mut four, mut eight) = (vec![false; cells.len()], vec![false; cells.len()]);
+    for j in 0..height {
+        for i in 0..width {
+            let c = j * width + i;
+            if !cells[c] {
+                continue;
+            }
+            let (i, j) = (i as isize, j as isize);
+            four[c] = !(set(i + 1, j) && set(i - 1, j) && set(i, j + 1) && set(i, j - 1));
+            eight[c] = four[c] || !(set(i + 1, j + 1) && set(i + 1, j - 1) && set(i - 1, j + 1) && set(i - 1, j - 1));
+        }
+    }
+    (four, eight)
+}
+
+/// The moments of a set of points, for the direction of the line through them (principal axis),
+/// accumulated point by point (the border normal of every border cell fits one).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct LineFit {
+    count: usize,
+    sum: Vector2<f64>,
+    /// Σx², Σxy, Σy².
+    squares: [f64; 3],
+}
+
+impl LineFit {
+    /// Adds a point (best given relative to a point nearby, which keeps the moments small).
+    pub(super) fn add(&mut self, p: &Vector2<f64>) {
+        self.count += 1;
+        self.sum += p;
+        self.squares[0] += p.x * p.x;
+        self.squares[1] += p.x * p.y;
+        self.squares[2] += p.y * p.y;
+    }
+
+    /// The line's direction, or `None` when the points do not lie along a line (fewer than two,
+    /// or the smaller principal variance is not small against the larger).
+    pub(super) fn direction(&self) -> Option<Vector2<f64>> {
+        if self.count < 2 {
+            return None;
+        }
+        let mean = self.sum / self.count as f64;
+        let n = self.count as f64;
+        let sxx = self.squares[0] - n * mean.x * mean.x;
+        let sxy = self.squares[1] - n * mean.x * mean.y;
+        let syy = self.squares[2] - n * mean.y * mean.y;
+        let half_trace = (sxx + syy) / 2.0;
+        let spread = (((sxx - syy) / 2.0).powi(2) + sxy * sxy).sqrt();
+        let (large, small) = (half_trace + spread, half_trace - spread);
+        if large <= 0.0 || small > 0.1 * large {
+            return None;
+        }
+        let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+        Some(Vector2::new(angle.cos(), angle.sin()))
+    }
 }
 
 /// The footprint with its holes filled: cells that cannot be reached from the grid's edge without
@@ -225,6 +323,24 @@ mod tests {
         let grown = a.grown_to(Vector2::new(-0.02, 0.0), Vector2::new(0.3, 0.01), 0.07, 16).unwrap();
         assert_eq!(grown.center(grown.remap(&a, ca)), a.center(ca));
         assert!(grown.grown_to(Vector2::new(0.0, 0.0), Vector2::new(0.01, 0.01), 0.07, 16).is_none());
+    }
+
+    #[test]
+    fn a_line_fit_finds_the_direction_of_points_along_a_line_and_none_in_a_blob() {
+        let mut line = LineFit::default();
+        for k in 0..7 {
+            line.add(&(Vector2::new(0.6, 0.8) * (k as f64 * 0.002) + Vector2::new(0.1, -0.05)));
+        }
+        let along = line.direction().unwrap();
+        assert!((along.dot(&Vector2::new(0.6, 0.8)).abs() - 1.0).abs() < 1e-9, "{along}");
+        let mut blob = LineFit::default();
+        for (i, j) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            blob.add(&Vector2::new(i as f64, j as f64));
+        }
+        assert!(blob.direction().is_none());
+        let mut one = LineFit::default();
+        one.add(&Vector2::zeros());
+        assert!(one.direction().is_none());
     }
 
     #[test]

@@ -17,7 +17,7 @@
 //! surface" when the cloud has normals there, otherwise the visible border's line).
 
 use super::cell_normals::CellNormals;
-use super::grid::{close, dilate, fill_holes, line_direction, CellGrid};
+use super::grid::{border_cells, close, dilate, fill_holes, CellGrid, CellRect, LineFit};
 use super::Coverage;
 use crate::cloud::PointCloud;
 use crate::geometry::SlidingPlane;
@@ -134,6 +134,11 @@ pub(super) struct SliceIndex {
     normals: Vec<CellNormals>,
     has_data: Vec<bool>,
     footprint: Vec<bool>,
+    /// Footprint cells with one of their four edge neighbours outside it (the border line).
+    border4: Vec<bool>,
+    /// Footprint cells with one of their eight neighbours outside it (a ray leaving the
+    /// footprint diagonally exits from such a cell).
+    border8: Vec<bool>,
     surfaces: Vec<Option<BorderSurface>>,
     /// Cells of the border line (a four-neighbour outside the footprint) with a surface, in cell
     /// order: the push points of rotations and the candidate directions of translations.
@@ -164,6 +169,8 @@ impl SliceIndex {
             normals: vec![CellNormals::default(); grid.len()],
             has_data: vec![false; grid.len()],
             footprint: vec![false; grid.len()],
+            border4: vec![false; grid.len()],
+            border8: vec![false; grid.len()],
             surfaces: vec![None; grid.len()],
             border: Vec::new(),
             normal_radius: (3.0 * grid.cell()).max(0.006),
@@ -256,6 +263,8 @@ impl SliceIndex {
         self.normals = vec![CellNormals::default(); n];
         self.has_data = vec![false; n];
         self.footprint = vec![false; n];
+        self.border4 = vec![false; n];
+        self.border8 = vec![false; n];
         self.surfaces = vec![None; n];
         let all: Vec<usize> = (0..n).collect();
         self.refresh_cells(&all);
@@ -268,15 +277,17 @@ impl SliceIndex {
             let list = &mut self.points[c];
             // A total order on everything a point holds: equal points are interchangeable, so
             // the order never depends on the order the points came in.
+            // The later keys are compared only on ties (`then_with`): sorting is a tenth of a build.
             list.sort_unstable_by(|a, b| {
-                let normal = |p: &IndexedPoint| p.side_normal.map_or([f64::NAN; 2], |n| [n.x, n.y]);
-                let (na, nb) = (normal(a), normal(b));
-                a.height
-                    .total_cmp(&b.height)
-                    .then(a.uv.x.total_cmp(&b.uv.x))
-                    .then(a.uv.y.total_cmp(&b.uv.y))
-                    .then(na[0].total_cmp(&nb[0]))
-                    .then(na[1].total_cmp(&nb[1]))
+                a.height.total_cmp(&b.height).then_with(|| {
+                    let normal = |p: &IndexedPoint| p.side_normal.map_or([f64::NAN; 2], |n| [n.x, n.y]);
+                    let (na, nb) = (normal(a), normal(b));
+                    a.uv.x
+                        .total_cmp(&b.uv.x)
+                        .then(a.uv.y.total_cmp(&b.uv.y))
+                        .then(na[0].total_cmp(&nb[0]))
+                        .then(na[1].total_cmp(&nb[1]))
+                })
             });
             self.min_height[c] = list.first().map_or(f64::INFINITY, |p| p.height);
             self.normals[c] = CellNormals::of(list);
@@ -292,13 +303,32 @@ impl SliceIndex {
             Coverage::Full => 1,
             Coverage::Partial => ((self.settings.occlusion_radius / self.grid.cell()).ceil() as usize).max(1),
         };
-        let mut footprint = close(&self.has_data, width, height, gap);
-        for (f, &d) in footprint.iter_mut().zip(&self.has_data) {
-            *f |= d;
+        // The closing of the data lies within the data's bounding block, so the closing, the
+        // hole filling and the border run on that block grown by the closing's reach and one
+        // empty ring (which joins the outside beyond the block): the same as on the whole grid.
+        let mut footprint = vec![false; self.grid.len()];
+        let (mut border4, mut border8) = (vec![false; self.grid.len()], vec![false; self.grid.len()]);
+        if let Some(data) = CellRect::bounding(&self.has_data, width) {
+            let block = data.grown(gap + 1, width, height);
+            let (block_width, block_height) = (block.width(), block.height());
+            let has_data = block.extract(&self.has_data, width);
+            let mut closed = close(&has_data, block_width, block_height, gap);
+            for (f, &d) in closed.iter_mut().zip(&has_data) {
+                *f |= d;
+            }
+            let filled = fill_holes(closed, block_width, block_height);
+            let (four, eight) = border_cells(&filled, block_width, block_height);
+            block.insert(&filled, &mut footprint, width);
+            block.insert(&four, &mut border4, width);
+            block.insert(&eight, &mut border8, width);
         }
-        let footprint = fill_holes(footprint, width, height);
         let to_refresh: Vec<usize> = match changed {
-            None => (0..self.grid.len()).collect(),
+            None => {
+                // Overwritten, not reallocated: a partial view's grid has tens of thousands of
+                // cells, and fresh pages cost more than the writes.
+                self.surfaces.fill(None);
+                (0..self.grid.len()).filter(|&c| border8[c]).collect()
+            }
             Some(changed) => {
                 let mut seeds: Vec<bool> = footprint.iter().zip(&self.footprint).map(|(new, old)| new != old).collect();
                 for &c in changed {
@@ -307,25 +337,23 @@ impl SliceIndex {
                 // Every cell within reach of a seed, and a few more: the square around the disc
                 // (recomputing a surface that did not change gives it again).
                 let reach = ((self.normal_radius / self.grid.cell()).ceil() as usize) + 3;
-                let marked = dilate(&seeds, width, height, reach);
-                (0..marked.len()).filter(|&c| marked[c]).collect()
+                match CellRect::bounding(&seeds, width) {
+                    None => Vec::new(),
+                    Some(seeded) => {
+                        let block = seeded.grown(reach, width, height);
+                        let marked = dilate(&block.extract(&seeds, width), block.width(), block.height(), reach);
+                        block.cells(width).zip(marked).filter_map(|(c, marked)| marked.then_some(c)).collect()
+                    }
+                }
             }
         };
         self.footprint = footprint;
+        self.border4 = border4;
+        self.border8 = border8;
         for c in to_refresh {
-            self.surfaces[c] = if self.on_border(c) { self.surface_near(&self.grid.center(c)) } else { None };
+            self.surfaces[c] = if self.border8[c] { self.surface_near(&self.grid.center(c)) } else { None };
         }
-        self.border = (0..self.grid.len()).filter(|&c| self.surfaces[c].is_some() && self.on_border4(c)).collect();
-    }
-
-    /// A footprint cell with one of its eight neighbours outside the footprint.
-    fn on_border(&self, c: usize) -> bool {
-        self.footprint[c] && self.grid.neighbours8(c).any(|n| n.is_none_or(|n| !self.footprint[n]))
-    }
-
-    /// A footprint cell with one of its four neighbours outside the footprint (the border line).
-    fn on_border4(&self, c: usize) -> bool {
-        self.footprint[c] && self.grid.neighbours4(c).any(|n| n.is_none_or(|n| !self.footprint[n]))
+        self.border = (0..self.grid.len()).filter(|&c| self.surfaces[c].is_some() && self.border4[c]).collect();
     }
 
     /// The surface a pusher meets near `at` (canonical): the opposite surface's normal when the
@@ -360,10 +388,15 @@ impl SliceIndex {
         // A cell whose farthest corner is within the radius contributes all its points: its sums.
         let inside = (radius * radius) * (1.0 - 1e-12);
         let mut total = CellNormals::default();
-        for c in self.grid.cells_near(*at, radius) {
-            let off = (self.grid.center(c) - at).abs().add_scalar(half);
-            if off.norm_squared() < inside {
-                total.merge(&self.normals[c]);
+        for (c, centre) in self.grid.cells_near_centred(*at, radius) {
+            let sums = &self.normals[c];
+            let off = (centre - at).abs();
+            // Cells without side normals, or wholly beyond the radius, add nothing.
+            if sums.count == 0 || (off.add_scalar(-half)).sup(&Vector2::zeros()).norm_squared() > radius * radius {
+                continue;
+            }
+            if off.add_scalar(half).norm_squared() < inside {
+                total.merge(sums);
                 continue;
             }
             for point in self.points[c].iter().filter(|p| (p.uv - at).norm_squared() <= radius * radius) {
@@ -386,21 +419,21 @@ impl SliceIndex {
     /// where the border is not straight.
     fn border_normal(&self, at: &Vector2<f64>) -> Option<Vector2<f64>> {
         let (mut inward, mut inside, mut total) = (Vector2::zeros(), 0usize, 0usize);
-        let mut edge: Vec<Vector2<f64>> = Vec::new();
-        for c in self.grid.cells_near(*at, self.normal_radius) {
+        let mut edge = LineFit::default();
+        for (c, centre) in self.grid.cells_near_centred(*at, self.normal_radius) {
             total += 1;
             if self.footprint[c] {
-                inward += self.grid.center(c) - at;
+                inward += centre - at;
                 inside += 1;
-                if self.on_border4(c) {
-                    edge.push(self.grid.center(c));
+                if self.border4[c] {
+                    edge.add(&(centre - at));
                 }
             }
         }
         if inside == 0 || inside == total {
             return None;
         }
-        let along = line_direction(&edge)?;
+        let along = edge.direction()?;
         let normal = crate::geometry::perp(&along);
         Some(if normal.dot(&inward) > 0.0 { -normal } else { normal })
     }
@@ -465,24 +498,4 @@ fn indexed_points(cloud: &PointCloud, frame: &SlidingPlane) -> Vec<IndexedPoint>
 fn bounds(records: &[IndexedPoint]) -> (Vector2<f64>, Vector2<f64>) {
     let first = records.first().map_or(Vector2::zeros(), |r| r.uv);
     records.iter().fold((first, first), |(lo, hi), r| (lo.inf(&r.uv), hi.sup(&r.uv)))
-}
-
-/// A median nearest-neighbour spacing of the cloud, from a deterministic subset of points.
-pub(super) fn typical_spacing(cloud: &PointCloud) -> f64 {
-    let (lo, hi) = cloud.bounds();
-    let diagonal = (hi - lo).norm().max(1e-6);
-    let grid = crate::cloud::SpatialGrid::new(cloud.points(), diagonal / 64.0);
-    let stride = (cloud.len() / 200).max(1);
-    let mut spacings: Vec<f64> = (0..cloud.len())
-        .step_by(stride)
-        .filter_map(|i| {
-            let near = grid.k_nearest_within(&cloud.points()[i], 2, diagonal / 64.0);
-            near.get(1).map(|&(_, d2)| d2.sqrt())
-        })
-        .collect();
-    if spacings.is_empty() {
-        return 0.0;
-    }
-    let mid = spacings.len() / 2;
-    *spacings.select_nth_unstable_by(mid, f64::total_cmp).1
 }

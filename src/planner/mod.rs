@@ -14,6 +14,7 @@
 //! | `explain` | why no plan: each candidate at the end of the search and the rule that rejected it |
 //! | `admissible` | the caller's predicate on a push (the pushing arm's reach) |
 //! | `observed` | what the camera saw of the space around a partial view (III-D's unseen space) |
+//! | `spacing` | the cell size from how densely the cloud samples its surface |
 //! | `plan` | the [`Planner`] that keeps its indices between plans, and [`in_hand_path`] |
 //! | `merge` | III-G: merging into N ≤ 2K − 1 pushes |
 //!
@@ -37,6 +38,7 @@ mod push;
 mod reconfigure;
 mod search;
 pub mod slice;
+mod spacing;
 
 pub use admissible::{CandidatePush, PushAdmissibility};
 pub use config::PlannerConfig;

@@ -4,7 +4,8 @@
 
 use super::context::PlanningContext;
 use super::explain::{Explanation, SearchKind};
-use super::index::{typical_spacing, IndexSettings, SliceIndex};
+use super::index::{IndexSettings, SliceIndex};
+use super::spacing;
 use super::path::greedy_path;
 use super::search::lattice_search;
 use super::slice::{goal_visibility, GoalVisibility, Slice};
@@ -54,8 +55,8 @@ impl Planner {
     /// their typical spacing, estimated from the cloud).
     pub fn new(cloud: impl Into<Arc<PointCloud>>, coverage: Coverage, config: PlannerConfig) -> Result<Self> {
         let cloud = cloud.into();
-        let spacing = typical_spacing(&cloud);
-        Self::with_sample_spacing(cloud, coverage, config, spacing)
+        let cell = spacing::cell_size(&cloud, config.grid_resolution);
+        Self::with_cell(cloud, coverage, config, cell)
     }
 
     /// A planner on a cloud whose producer knows its sample spacing (a fused model's voxel
@@ -67,18 +68,21 @@ impl Planner {
         config: PlannerConfig,
         spacing_m: f64,
     ) -> Result<Self> {
-        config.validate()?;
         if !(spacing_m.is_finite() && spacing_m >= 0.0) {
             return Err(Error::InvalidConfig(format!("a sample spacing of {spacing_m} m")));
         }
-        let cloud = cloud.into();
+        let cell = spacing::cell_for_spacing(config.grid_resolution, spacing_m);
+        Self::with_cell(cloud.into(), coverage, config, cell)
+    }
+
+    fn with_cell(cloud: Arc<PointCloud>, coverage: Coverage, config: PlannerConfig, cell: f64) -> Result<Self> {
+        config.validate()?;
         let (lo, hi) = cloud.bounds();
         if lo.iter().chain(hi.iter()).any(|c| c.abs() > MAX_COORDINATE) {
             return Err(Error::InvalidCloud(format!(
                 "the cloud spans {lo} to {hi}: an object in a gripper lies within {MAX_COORDINATE} m of its frame's origin"
             )));
         }
-        let cell = config.grid_resolution.max(1.5 * spacing_m);
         Ok(Self { config, cloud, coverage, cell, indices: Vec::new(), counters: IndexCounters::default(), space: None })
     }
 
