@@ -324,8 +324,7 @@ impl SliceIndex {
         }
         let to_refresh: Vec<usize> = match changed {
             None => {
-                // Overwritten, not reallocated: a partial view's grid has tens of thousands of
-                // cells, and fresh pages cost more than the writes.
+                // Cleared in place: every cell is recomputed or stays without a surface.
                 self.surfaces.fill(None);
                 (0..self.grid.len()).filter(|&c| border8[c]).collect()
             }
