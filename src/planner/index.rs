@@ -16,8 +16,8 @@
 //! would push: the outward in-plane normal and the height of the face (section III-E's "opposite
 //! surface" when the cloud has normals there, otherwise the visible border's line).
 
-use super::cell_normals::CellNormals;
-use super::grid::{border_cells, close, dilate, fill_holes, CellGrid, CellRect, LineFit};
+use super::grid::{border_cells, close, dilate, fill_holes, CellGrid, CellRect};
+use super::surface::BorderSurface;
 use super::Coverage;
 use crate::cloud::PointCloud;
 use crate::geometry::SlidingPlane;
@@ -41,16 +41,6 @@ impl IndexedPoint {
         let side_normal = normal.map(|n| frame.project_direction(n)).filter(|n| n.norm() >= 0.7).map(|n| n.normalize());
         Self { uv: frame.project(p), height: frame.height(p), side_normal }
     }
-}
-
-/// The face a pusher meets at a border cell: outward unit normal (plane axes) and the mean
-/// canonical height of the face's points.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct BorderSurface {
-    pub normal: Vector2<f64>,
-    /// `None` when the face is only known from the footprint (no normals there): the pusher
-    /// pushes at the contact's height.
-    pub height: Option<f64>,
 }
 
 /// How an index is built (from the planner's configuration).
@@ -100,25 +90,6 @@ const RING_CELLS: f64 = 3.0;
 /// Upper bound on the number of cells of an index; coarser cells are used beyond it.
 const MAX_CELLS: usize = 4_000_000;
 
-/// Mean resultant length of unit normals below which they do not describe one face (≈ 18° of
-/// spread; a right-angled corner gives 0.71).
-const MIN_NORMAL_AGREEMENT: f64 = 0.95;
-
-/// The same over the fine radius, where a rounded end of 5 mm radius (the YCB spatula's handle)
-/// spreads its normals by ±0.6 rad (0.94) and a right-angled corner still gives 0.71. A chosen
-/// figure: an edge of 135° or more (0.92) counts as one face at that scale.
-const MIN_CURVED_AGREEMENT: f64 = 0.9;
-
-/// What the normals near a border point say.
-enum FaceFit {
-    /// Fewer than three points with in-plane normals.
-    TooFew,
-    /// Their mean resultant length is below the agreement asked for.
-    Disagree,
-    /// One face: mean unit normal (not yet oriented) and mean canonical height.
-    Face { normal: Vector2<f64>, height: f64 },
-}
-
 /// Grids are extended in blocks of this many cells, so that small growth does not reallocate.
 const GROWTH_BLOCK: i64 = 16;
 
@@ -129,9 +100,12 @@ pub(super) struct SliceIndex {
     axes: (Vector3<f64>, Vector3<f64>),
     settings: IndexSettings,
     grid: CellGrid,
-    points: Vec<Vec<IndexedPoint>>,
+    /// Every point, cell after cell in cell order, each cell's sorted canonically: cell c holds
+    /// `points[starts[c]..starts[c + 1]]`. One array, not one per cell: a partial view's grid
+    /// is mostly empty margin.
+    points: Vec<IndexedPoint>,
+    starts: Vec<usize>,
     min_height: Vec<f64>,
-    normals: Vec<CellNormals>,
     has_data: Vec<bool>,
     footprint: Vec<bool>,
     /// Footprint cells with one of their four edge neighbours outside it (the border line).
@@ -139,7 +113,8 @@ pub(super) struct SliceIndex {
     /// Footprint cells with one of their eight neighbours outside it (a ray leaving the
     /// footprint diagonally exits from such a cell).
     border8: Vec<bool>,
-    surfaces: Vec<Option<BorderSurface>>,
+    /// The surfaces of the `border8` cells that have one, in cell order.
+    surfaces: Vec<(usize, BorderSurface)>,
     /// Cells of the border line (a four-neighbour outside the footprint) with a surface, in cell
     /// order: the push points of rotations and the candidate directions of translations.
     border: Vec<usize>,
@@ -160,35 +135,25 @@ impl SliceIndex {
             cell *= 1.5;
         }
         let grid = CellGrid::covering(lo, hi, cell, settings.margin_for(cell), GROWTH_BLOCK);
+        let cells: Vec<usize> = records.iter().map(|r| grid.index_of(&r.uv).expect("the grid covers every point")).collect();
+        let (points, starts) = bin(records, &cells, grid.len());
         let mut index = Self {
             axis: *axis,
             axes,
             settings,
-            points: vec![Vec::new(); grid.len()],
+            points,
+            starts,
             min_height: vec![f64::INFINITY; grid.len()],
-            normals: vec![CellNormals::default(); grid.len()],
             has_data: vec![false; grid.len()],
-            footprint: vec![false; grid.len()],
-            border4: vec![false; grid.len()],
-            border8: vec![false; grid.len()],
-            surfaces: vec![None; grid.len()],
+            footprint: Vec::new(),
+            border4: Vec::new(),
+            border8: Vec::new(),
+            surfaces: Vec::new(),
             border: Vec::new(),
             normal_radius: (3.0 * grid.cell()).max(0.006),
             grid,
         };
-        let cells: Vec<usize> = records.iter().map(|r| index.grid.index_of(&r.uv).expect("the grid covers every point")).collect();
-        let mut counts = vec![0usize; index.grid.len()];
-        for &c in &cells {
-            counts[c] += 1;
-        }
-        for (points, &count) in index.points.iter_mut().zip(&counts) {
-            points.reserve_exact(count);
-        }
-        for (record, c) in records.into_iter().zip(cells) {
-            index.points[c].push(record);
-        }
-        let all: Vec<usize> = (0..index.grid.len()).collect();
-        index.refresh_cells(&all);
+        index.refresh_cells(&index.data_cells());
         index.refresh_footprint(None);
         index
     }
@@ -231,50 +196,70 @@ impl SliceIndex {
                 self.regrid(grown);
             }
         }
+        // The positions (in `points`) of the removed points: the first equal point of their cell
+        // not already taken out.
+        let mut taken = vec![false; self.points.len()];
         let mut dirty = Vec::new();
         for record in removed.iter().map(to_record) {
             let Some(c) = self.grid.index_of(&record.uv) else { continue };
-            if let Some(k) = self.points[c].iter().position(|p| *p == record) {
-                self.points[c].remove(k);
+            if let Some(k) = (self.starts[c]..self.starts[c + 1]).find(|&k| !taken[k] && self.points[k] == record) {
+                taken[k] = true;
                 dirty.push(c);
             }
         }
-        for record in added {
-            let c = self.grid.index_of(&record.uv).expect("the grid was grown to cover every point");
-            self.points[c].push(record);
-            dirty.push(c);
-        }
+        let mut put: Vec<(usize, IndexedPoint)> = added
+            .into_iter()
+            .map(|record| (self.grid.index_of(&record.uv).expect("the grid was grown to cover every point"), record))
+            .collect();
+        put.sort_by_key(|&(c, _)| c);
+        dirty.extend(put.iter().map(|&(c, _)| c));
         dirty.sort_unstable();
         dirty.dedup();
+        // The points again, cell after cell: the kept ones, then the new ones of the cell.
+        let mut points = Vec::with_capacity(self.points.len() + put.len());
+        let mut starts = Vec::with_capacity(self.starts.len());
+        let mut put = put.into_iter().peekable();
+        for c in 0..self.grid.len() {
+            starts.push(points.len());
+            points.extend((self.starts[c]..self.starts[c + 1]).filter(|&k| !taken[k]).map(|k| self.points[k]));
+            while let Some((_, record)) = put.next_if(|&(at, _)| at == c) {
+                points.push(record);
+            }
+        }
+        starts.push(points.len());
+        (self.points, self.starts) = (points, starts);
         self.refresh_cells(&dirty);
         self.refresh_footprint(Some(&dirty));
     }
 
-    /// Moves every per-cell array onto a larger grid (same anchoring).
+    /// Moves every per-cell array onto a larger grid (same anchoring). The points keep their
+    /// order: the old grid's cells lie in the new one in the same row-major order.
     fn regrid(&mut self, grown: CellGrid) {
         let old = std::mem::replace(&mut self.grid, grown);
         let n = self.grid.len();
-        let mut points = vec![Vec::new(); n];
-        for (c, cell_points) in std::mem::take(&mut self.points).into_iter().enumerate() {
-            points[self.grid.remap(&old, c)] = cell_points;
+        let mut counts = vec![0usize; n + 1];
+        for c in 0..old.len() {
+            counts[self.grid.remap(&old, c) + 1] = self.starts[c + 1] - self.starts[c];
         }
-        self.points = points;
+        for c in 0..n {
+            counts[c + 1] += counts[c];
+        }
+        self.starts = counts;
         self.min_height = vec![f64::INFINITY; n];
-        self.normals = vec![CellNormals::default(); n];
         self.has_data = vec![false; n];
-        self.footprint = vec![false; n];
-        self.border4 = vec![false; n];
-        self.border8 = vec![false; n];
-        self.surfaces = vec![None; n];
-        let all: Vec<usize> = (0..n).collect();
-        self.refresh_cells(&all);
+        self.refresh_cells(&self.data_cells());
         self.refresh_footprint(None);
+    }
+
+    /// The cells with points, in cell order.
+    fn data_cells(&self) -> Vec<usize> {
+        (0..self.grid.len()).filter(|&c| self.starts[c + 1] > self.starts[c]).collect()
     }
 
     /// Sorts the points of `cells` canonically and recomputes their lowest height and data flag.
     fn refresh_cells(&mut self, cells: &[usize]) {
         for &c in cells {
-            let list = &mut self.points[c];
+            let list = &mut self.points[self.starts[c]..self.starts[c + 1]];
             // A total order on everything a point holds: equal points are interchangeable, so
             // the order never depends on the order the points came in.
             // The later keys are compared only on ties (`then_with`): sorting is a tenth of a build.
@@ -290,7 +275,6 @@ impl SliceIndex {
                 })
             });
             self.min_height[c] = list.first().map_or(f64::INFINITY, |p| p.height);
-            self.normals[c] = CellNormals::of(list);
             self.has_data[c] = !list.is_empty();
         }
     }
@@ -323,11 +307,7 @@ impl SliceIndex {
             block.insert(&eight, &mut border8, width);
         }
         let to_refresh: Vec<usize> = match changed {
-            None => {
-                // Cleared in place: every cell is recomputed or stays without a surface.
-                self.surfaces.fill(None);
-                (0..self.grid.len()).filter(|&c| border8[c]).collect()
-            }
+            None => (0..self.grid.len()).filter(|&c| border8[c]).collect(),
             Some(changed) => {
                 let mut seeds: Vec<bool> = footprint.iter().zip(&self.footprint).map(|(new, old)| new != old).collect();
                 for &c in changed {
@@ -349,92 +329,19 @@ impl SliceIndex {
         self.footprint = footprint;
         self.border4 = border4;
         self.border8 = border8;
-        for c in to_refresh {
-            self.surfaces[c] = if self.border8[c] { self.surface_near(&self.grid.center(c)) } else { None };
-        }
-        self.border = (0..self.grid.len()).filter(|&c| self.surfaces[c].is_some() && self.border4[c]).collect();
-    }
-
-    /// The surface a pusher meets near `at` (canonical): the opposite surface's normal when the
-    /// cloud has one (points with in-plane normals), oriented outwards by the footprint,
-    /// otherwise the footprint border's; `None` at corners and where no border is found. Normals
-    /// that disagree over the normal radius are read again over half of it, so a rounded end (a
-    /// handle's) keeps its face while a corner, which disagrees at any radius, has none.
-    fn surface_near(&self, at: &Vector2<f64>) -> Option<BorderSurface> {
-        let border = self.border_normal(at);
-        let fine = (0.5 * self.normal_radius).max(1.5 * self.grid.cell());
-        let face = match self.face_normal(at, self.normal_radius, MIN_NORMAL_AGREEMENT) {
-            FaceFit::Disagree if fine < self.normal_radius => self.face_normal(at, fine, MIN_CURVED_AGREEMENT),
-            fit => fit,
+        let recomputed: Vec<(usize, BorderSurface)> = to_refresh
+            .iter()
+            .filter(|&&c| self.border8[c])
+            .filter_map(|&c| self.surface_near(&self.grid.center(c)).map(|surface| (c, surface)))
+            .collect();
+        // The kept surfaces of the cells not recomputed, and the recomputed ones, in cell order
+        // (both lists are).
+        let kept = match changed {
+            None => Vec::new(),
+            Some(_) => std::mem::take(&mut self.surfaces).into_iter().filter(|(c, _)| to_refresh.binary_search(c).is_err()).collect(),
         };
-        match face {
-            FaceFit::TooFew => border.map(|normal| BorderSurface { normal, height: None }),
-            FaceFit::Disagree => None,
-            // Estimated normals may point inwards; the footprint says which way is out.
-            FaceFit::Face { normal, height } => {
-                let normal = match border {
-                    Some(b) if normal.dot(&b) < 0.0 => -normal,
-                    _ => normal,
-                };
-                Some(BorderSurface { normal, height: Some(height) })
-            }
-        }
-    }
-
-    /// The mean in-plane normal and height of the points with normals within `radius` of `at`.
-    fn face_normal(&self, at: &Vector2<f64>, radius: f64, min_agreement: f64) -> FaceFit {
-        let half = self.grid.cell() / 2.0;
-        // A cell whose farthest corner is within the radius contributes all its points: its sums.
-        let inside = (radius * radius) * (1.0 - 1e-12);
-        let mut total = CellNormals::default();
-        for (c, centre) in self.grid.cells_near_centred(*at, radius) {
-            let sums = &self.normals[c];
-            let off = (centre - at).abs();
-            // Cells without side normals, or wholly beyond the radius, add nothing.
-            if sums.count == 0 || (off.add_scalar(-half)).sup(&Vector2::zeros()).norm_squared() > radius * radius {
-                continue;
-            }
-            if off.add_scalar(half).norm_squared() < inside {
-                total.merge(sums);
-                continue;
-            }
-            for point in self.points[c].iter().filter(|p| (p.uv - at).norm_squared() <= radius * radius) {
-                total.add(point);
-            }
-        }
-        let CellNormals { sum, height, count } = total;
-        if count < 3 {
-            FaceFit::TooFew
-        } else if sum.norm() / (count as f64) < min_agreement {
-            // Normals that disagree (a corner, an edge between faces) define no face to push.
-            FaceFit::Disagree
-        } else {
-            FaceFit::Face { normal: sum.normalize(), height: height / count as f64 }
-        }
-    }
-
-    /// The outward normal of the footprint's border near `at`: perpendicular to the line fitted to
-    /// the border cells in the normal radius, pointing away from the footprint cells there; `None`
-    /// where the border is not straight.
-    fn border_normal(&self, at: &Vector2<f64>) -> Option<Vector2<f64>> {
-        let (mut inward, mut inside, mut total) = (Vector2::zeros(), 0usize, 0usize);
-        let mut edge = LineFit::default();
-        for (c, centre) in self.grid.cells_near_centred(*at, self.normal_radius) {
-            total += 1;
-            if self.footprint[c] {
-                inward += centre - at;
-                inside += 1;
-                if self.border4[c] {
-                    edge.add(&(centre - at));
-                }
-            }
-        }
-        if inside == 0 || inside == total {
-            return None;
-        }
-        let along = edge.direction()?;
-        let normal = crate::geometry::perp(&along);
-        Some(if normal.dot(&inward) > 0.0 { -normal } else { normal })
+        self.surfaces = merge_by_cell(kept, recomputed);
+        self.border = self.surfaces.iter().map(|&(c, _)| c).filter(|&c| self.border4[c]).collect();
     }
 
     /// The grid.
@@ -444,7 +351,7 @@ impl SliceIndex {
 
     /// The points of a cell, sorted by height.
     pub(super) fn points_in(&self, c: usize) -> &[IndexedPoint] {
-        &self.points[c]
+        &self.points[self.starts[c]..self.starts[c + 1]]
     }
 
     /// The lowest height in a cell (∞ when empty).
@@ -465,7 +372,20 @@ impl SliceIndex {
     /// The surface at a cell next to the outside (eight-neighbourhood: a ray leaving the
     /// footprint diagonally exits from such a cell).
     pub(super) fn surface(&self, c: usize) -> Option<BorderSurface> {
-        self.surfaces[c]
+        if !self.border8[c] {
+            return None;
+        }
+        self.surfaces.binary_search_by_key(&c, |&(at, _)| at).ok().map(|k| self.surfaces[k].1)
+    }
+
+    /// Whether a footprint cell has one of its four edge neighbours outside the footprint.
+    pub(super) fn on_border_line(&self, c: usize) -> bool {
+        self.border4[c]
+    }
+
+    /// The radius over which the surfaces' normals are read, metres.
+    pub(super) fn normal_radius(&self) -> f64 {
+        self.normal_radius
     }
 
     /// The border cells with a surface, in cell order.
@@ -478,7 +398,7 @@ impl SliceIndex {
         let (uv, r2) = (*uv, radius * radius);
         self.grid
             .cells_near(uv, radius)
-            .flat_map(move |c| self.points[c].iter())
+            .flat_map(move |c| self.points_in(c).iter())
             .map(move |p| (p.uv - uv).norm_squared() + (p.height - height).powi(2))
             .filter(move |d2| *d2 <= r2)
     }
@@ -492,6 +412,42 @@ fn indexed_points(cloud: &PointCloud, frame: &SlidingPlane) -> Vec<IndexedPoint>
         .enumerate()
         .map(|(i, p)| IndexedPoint::new(frame, p, normals.map(|n| &n[i])))
         .collect()
+}
+
+/// The records sorted by cell (a counting sort, stable), and where each cell's run starts
+/// (`cells.len() + 1` entries).
+fn bin(records: Vec<IndexedPoint>, cells: &[usize], cell_count: usize) -> (Vec<IndexedPoint>, Vec<usize>) {
+    let mut starts = vec![0usize; cell_count + 1];
+    for &c in cells {
+        starts[c + 1] += 1;
+    }
+    for c in 0..cell_count {
+        starts[c + 1] += starts[c];
+    }
+    let mut next = starts.clone();
+    let mut sorted = records.clone();
+    for (record, &c) in records.into_iter().zip(cells) {
+        sorted[next[c]] = record;
+        next[c] += 1;
+    }
+    (sorted, starts)
+}
+
+/// Two lists of cells' surfaces, each in cell order and with no cell in both, as one.
+fn merge_by_cell(a: Vec<(usize, BorderSurface)>, b: Vec<(usize, BorderSurface)>) -> Vec<(usize, BorderSurface)> {
+    let mut merged = Vec::with_capacity(a.len() + b.len());
+    let (mut a, mut b) = (a.into_iter().peekable(), b.into_iter().peekable());
+    loop {
+        let next = match (a.peek(), b.peek()) {
+            (Some(x), Some(y)) => if x.0 < y.0 { a.next() } else { b.next() },
+            (Some(_), None) => a.next(),
+            (None, _) => b.next(),
+        };
+        match next {
+            Some(entry) => merged.push(entry),
+            None => return merged,
+        }
+    }
 }
 
 fn bounds(records: &[IndexedPoint]) -> (Vector2<f64>, Vector2<f64>) {

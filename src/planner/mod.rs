@@ -4,7 +4,8 @@
 //!
 //! | file | paper |
 //! |---|---|
-//! | `grid`, `index` | the kept index of a model per closing axis: cells, footprint, border surfaces |
+//! | `grid`, `index` | the kept index of a model per closing axis: cells, footprint, border lines |
+//! | `surface` | III-E: the surface a pusher meets at a border cell (normal, height) |
 //! | [`slice`] | eq. 1 (P_s), eq. 2 (A_d, P_d), the regrasp test, the slice at one contact |
 //! | `push` | III-E: push feasibility with η, translational and rotational push points |
 //! | [`finger`] | III-F: the finger body, its collisions, the swept sector of a rotation |
@@ -39,6 +40,7 @@ mod reconfigure;
 mod search;
 pub mod slice;
 mod spacing;
+mod surface;
 
 pub use admissible::{CandidatePush, PushAdmissibility};
 pub use config::PlannerConfig;

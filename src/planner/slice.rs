@@ -15,7 +15,8 @@
 //! space lies just beyond it (module `observed`).
 
 use super::explain::Rule;
-use super::index::{BorderSurface, SliceIndex};
+use super::index::SliceIndex;
+use super::surface::BorderSurface;
 use super::observed::{ObservedSpace, EDGE_GAP};
 use super::Coverage;
 use nalgebra::{Point3, Vector2};

@@ -62,25 +62,28 @@ fn denser_than(cloud: &PointCloud, radius: f64) -> bool {
     }
     let points = cloud.points();
     let samples: Vec<usize> = sampled(cloud).collect();
-    let voxel = |p: &Point3<f64>| [(p.x / radius).floor() as i64, (p.y / radius).floor() as i64, (p.z / radius).floor() as i64];
-    // Every voxel within one of a sampled point's lists it: a point within `radius` of it lies in
-    // one. Keys saturate for coordinates far beyond an object's (the planner refuses those later).
-    let mut around: HashMap<[i64; 3], Vec<usize>, foldhash::fast::FixedState> = HashMap::default();
+    // Every voxel within one of a sampled point's lists it (a point within `radius` of it lies in
+    // one), as runs of (voxel, sample) pairs sorted by voxel, found through a hash of the runs.
+    let mut listed: Vec<(u64, usize)> = Vec::with_capacity(27 * samples.len());
     for (k, &i) in samples.iter().enumerate() {
-        let [x, y, z] = voxel(&points[i]);
-        for dx in -1..=1 {
+        for dz in -1..=1 {
             for dy in -1..=1 {
-                for dz in -1..=1 {
-                    around.entry([x.saturating_add(dx), y.saturating_add(dy), z.saturating_add(dz)]).or_default().push(k);
+                for dx in -1..=1 {
+                    listed.push((voxel_key(&points[i], radius, [dx, dy, dz]), k));
                 }
             }
         }
     }
+    listed.sort_unstable();
+    let mut runs: HashMap<u64, (usize, usize), foldhash::fast::FixedState> = HashMap::with_capacity_and_hasher(listed.len(), Default::default());
+    for (at, &(key, _)) in listed.iter().enumerate() {
+        runs.entry(key).or_insert((at, at)).1 = at + 1;
+    }
     let needed = samples.len() / 2 + 1;
     let (mut found, mut count) = (vec![false; samples.len()], 0);
     for (i, p) in points.iter().enumerate() {
-        let Some(near) = around.get(&voxel(p)) else { continue };
-        for &k in near {
+        let Some(&(first, end)) = runs.get(&voxel_key(p, radius, [0, 0, 0])) else { continue };
+        for &(_, k) in &listed[first..end] {
             if !found[k] && samples[k] != i && (points[samples[k]] - p).norm_squared() <= radius * radius {
                 found[k] = true;
                 count += 1;
@@ -91,6 +94,15 @@ fn denser_than(cloud: &PointCloud, radius: f64) -> bool {
         }
     }
     false
+}
+
+/// The key of the voxel (of side `size`) `offset` voxels from the one holding `p`: 21 bits of
+/// each coordinate. Voxels 2²¹ apart share a key, which only offers a lookup more candidates for
+/// its exact distance test (coordinates beyond an object's saturate; the planner refuses them).
+fn voxel_key(p: &Point3<f64>, size: f64, offset: [i64; 3]) -> u64 {
+    const BITS: u32 = 21;
+    let axis = |v: f64, d: i64| (((v / size).floor() as i64).wrapping_add(d) as u64) & ((1 << BITS) - 1);
+    axis(p.x, offset[0]) | axis(p.y, offset[1]) << BITS | axis(p.z, offset[2]) << (2 * BITS)
 }
 
 #[cfg(test)]
