@@ -185,16 +185,17 @@ impl SliceIndex {
 
     /// Updates the index for points taken out of the model and points put in (a fused view:
     /// voxels whose average moved are one of each). Only the cells they touch, and the border
-    /// surfaces within reach of a change, are recomputed.
-    pub(super) fn apply(&mut self, removed: &[(Point3<f64>, Option<Vector3<f64>>)], added: &[(Point3<f64>, Option<Vector3<f64>>)]) {
+    /// surfaces within reach of a change, are recomputed; unless the view reaches beyond the grid,
+    /// which then grows (the answer is whether it did).
+    pub(super) fn apply(&mut self, removed: &[(Point3<f64>, Option<Vector3<f64>>)], added: &[(Point3<f64>, Option<Vector3<f64>>)]) -> bool {
         let frame = SlidingPlane::new(Point3::origin(), &self.axis).expect("the index's axis is valid");
         let to_record = |(p, n): &(Point3<f64>, Option<Vector3<f64>>)| IndexedPoint::new(&frame, p, n.as_ref());
         let added: Vec<IndexedPoint> = added.iter().map(to_record).collect();
-        if !added.is_empty() {
-            let (lo, hi) = bounds(&added);
-            if let Some(grown) = self.grid.grown_to(lo, hi, self.settings.margin_for(self.grid.cell()), GROWTH_BLOCK) {
-                self.regrid(grown);
-            }
+        let margin = self.settings.margin_for(self.grid.cell());
+        let grown = (!added.is_empty()).then(|| bounds(&added)).and_then(|(lo, hi)| self.grid.grown_to(lo, hi, margin, GROWTH_BLOCK));
+        let regridded = grown.is_some();
+        if let Some(grown) = grown {
+            self.regrid(grown);
         }
         // The positions (in `points`) of the removed points: the first equal point of their cell
         // not already taken out.
@@ -229,26 +230,28 @@ impl SliceIndex {
         starts.push(points.len());
         (self.points, self.starts) = (points, starts);
         self.refresh_cells(&dirty);
-        self.refresh_footprint(Some(&dirty));
+        // On a new grid every footprint cell and surface is computed again, as a build would.
+        self.refresh_footprint((!regridded).then_some(&dirty[..]));
+        regridded
     }
 
-    /// Moves every per-cell array onto a larger grid (same anchoring). The points keep their
-    /// order: the old grid's cells lie in the new one in the same row-major order.
+    /// Moves the points' cells and their lowest heights onto a larger grid (same anchoring); the
+    /// footprint and the surfaces are left to be computed again. The points keep their order: the
+    /// old grid's cells lie in the new one in the same row-major order.
     fn regrid(&mut self, grown: CellGrid) {
         let old = std::mem::replace(&mut self.grid, grown);
         let n = self.grid.len();
-        let mut counts = vec![0usize; n + 1];
+        let mut starts = vec![0usize; n + 1];
+        let (mut min_height, mut has_data) = (vec![f64::INFINITY; n], vec![false; n]);
         for c in 0..old.len() {
-            counts[self.grid.remap(&old, c) + 1] = self.starts[c + 1] - self.starts[c];
+            let moved = self.grid.remap(&old, c);
+            starts[moved + 1] = self.starts[c + 1] - self.starts[c];
+            (min_height[moved], has_data[moved]) = (self.min_height[c], self.has_data[c]);
         }
         for c in 0..n {
-            counts[c + 1] += counts[c];
+            starts[c + 1] += starts[c];
         }
-        self.starts = counts;
-        self.min_height = vec![f64::INFINITY; n];
-        self.has_data = vec![false; n];
-        self.refresh_cells(&self.data_cells());
-        self.refresh_footprint(None);
+        (self.starts, self.min_height, self.has_data) = (starts, min_height, has_data);
     }
 
     /// The cells with points, in cell order.

@@ -31,6 +31,9 @@ pub struct IndexCounters {
     pub builds: usize,
     /// Index updates from a [`CloudDelta`].
     pub updates: usize,
+    /// Updates whose view reached beyond the index's grid, which then moved onto a larger one
+    /// and computed its footprint and surfaces again.
+    pub grown: usize,
 }
 
 /// Plans on one object model, keeping the slice index of each closing axis it planned for, so a
@@ -130,8 +133,9 @@ impl Planner {
             return;
         }
         for index in &mut self.indices {
-            index.apply(&delta.removed, &delta.added);
+            let grew = index.apply(&delta.removed, &delta.added);
             self.counters.updates += 1;
+            self.counters.grown += usize::from(grew);
         }
     }
 

@@ -1,6 +1,7 @@
 //! Properties of the planner on random boxes, contacts, goals and angles: a planner that keeps
 //! its structures plans exactly as a new one does (or fails with the same explanation), a kept
-//! index updated by a fused view equals one built on the fused model, and every plan passes
+//! index updated by a fused view equals one built on the fused model (also when the view reaches
+//! beyond the index's grid), and every plan passes
 //! the reached test push by push under the rules of III-E and III-F.
 
 use super::check;
@@ -92,6 +93,7 @@ proptest! {
         grasp in (-0.6f64..0.6, -0.6f64..0.6, -3.1f64..3.1),
         goal in (-0.6f64..0.6, -0.6f64..0.6, -3.1f64..3.1),
         side in prop_oneof![Just(Vector3::x()), Just(-Vector3::y()), Just(Vector3::new(-0.6, 0.5, 0.0))],
+        first_sees_one_end in proptest::bool::ANY,
     ) {
         let half_z = 0.012;
         let full = boxes_cloud(&[([0.0, 0.0, 0.0], [half_x, half_y, half_z])]);
@@ -99,7 +101,10 @@ proptest! {
             full.filtered(|i, _| full.normals().unwrap()[i].dot(&towards.normalize()) > 0.3).unwrap()
         };
         let mut fused = FusedModel::new(FusionConfig::default()).unwrap();
-        fused.integrate(&view(Vector3::z())).unwrap();
+        // A first view of one end only: the second reaches beyond the kept index's grid.
+        let first_view = view(Vector3::z());
+        let first_view = if first_sees_one_end { first_view.filtered(|_, p| p.x < -0.5 * half_x).unwrap() } else { first_view };
+        fused.integrate(&first_view).unwrap();
         let first = fused.to_cloud().unwrap();
         fused.take_delta();
         fused.integrate(&view(Vector3::z() + side)).unwrap();
@@ -126,6 +131,9 @@ proptest! {
         let again = updated.plan(&task);
         prop_assert_eq!(updated.counters().builds, 1);
         prop_assert_eq!(updated.counters().updates, 1);
+        if first_sees_one_end {
+            prop_assert_eq!(updated.counters().grown, 1, "the second view reaches 1.5 half-lengths beyond the first");
+        }
         let fresh = Planner::with_sample_spacing(second, Coverage::Partial, config(), spacing).unwrap().plan(&task);
         same_outcome(&fresh, &again)?;
     }
