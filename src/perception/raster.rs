@@ -100,9 +100,36 @@ pub(crate) fn rasterise(corners: &[Point3<f64>; 3], k: &CameraIntrinsics, rect: 
     if lo_x > hi_x || lo_y > hi_y {
         return;
     }
+    // The barycentric test is linear along a row: per row, only the columns that the edges'
+    // half-planes can admit (widened by a pixel and a tolerance far above rounding) are tested,
+    // with the same test. Thin triangles (a hull's slivers along a link) cover a small part of
+    // their bounding box.
+    let edges = [(y1 - y2, x1 * y2 - x2 * y1, x1 - x2), (y2 - y0, x2 * y0 - x0 * y2, x2 - x0)];
+    let sign = area.signum();
+    let scale = [x0, y0, x1, y1, x2, y2].iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    let slack = 1e-6 * scale * scale + 1e-9 * area.abs();
     for row in lo_y as usize..=hi_y as usize {
         let y = row as f64;
-        for col in lo_x as usize..=hi_x as usize {
+        // b_k · area = a_k x + c_k(y); b2 · area = area − the other two.
+        let [(a0, c0), (a1, c1)] = edges.map(|(a, c, d)| (a, c - y * d));
+        let lines = [(a0, c0), (a1, c1), (-a0 - a1, area - c0 - c1)];
+        let (mut first, mut last) = (lo_x, hi_x);
+        for (a, c) in lines {
+            // sign · (a x + c) ≥ −slack, solved for x where the edge is not parallel to the row.
+            let (a, c) = (sign * a, sign * c + slack);
+            if a.abs() > 1e-12 {
+                let bound = -c / a;
+                if a > 0.0 {
+                    first = first.max((bound - 1.0).floor());
+                } else {
+                    last = last.min((bound + 1.0).ceil());
+                }
+            }
+        }
+        if first > last {
+            continue;
+        }
+        for col in first as usize..=last as usize {
             let x = col as f64;
             let b0 = ((x1 - x) * (y2 - y) - (x2 - x) * (y1 - y)) / area;
             let b1 = ((x2 - x) * (y0 - y) - (x0 - x) * (y2 - y)) / area;
