@@ -305,7 +305,9 @@ fn bench_urdf_filter(c: &mut Criterion) {
     let Some(pool) = pool(1) else { return };
     let mut depth = lab.frame.depth.clone();
     let dropped = remove_robot_pixels(&mut depth, &lab.parts, &lab.frame.camera_in_world, &lab.frame.intrinsics, 0.004);
-    println!("RESULT urdf_filter parts={} dropped={dropped} of {} readings", lab.parts.len(), lab.frame.depth.iter().filter(|d| **d != 0).count());
+    let triangles: usize = lab.parts.iter().map(|p| p.mesh.triangle_count()).sum();
+    let readings = lab.frame.depth.iter().filter(|d| **d != 0).count();
+    println!("RESULT urdf_filter parts={} triangles={triangles} dropped={dropped} of {readings} readings", lab.parts.len());
     c.bench_function("urdf_filter/lab_frame_512x424/threads_1", |b| {
         b.iter_batched(
             || lab.frame.depth.clone(),

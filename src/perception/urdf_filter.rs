@@ -28,19 +28,20 @@ pub struct FilterMesh {
 }
 
 impl FilterMesh {
-    /// The convex hull of `points` (parry's) with every vertex moved out along its faces' mean
-    /// normal far enough that each face's plane moves out by at least `margin_m` (at a vertex
-    /// sharper than about 78° from its faces the move is capped at five margins). Errors: fewer
-    /// than four points not in one plane, a negative or non-finite margin.
+    /// The convex hull of `points` (parry's), simplified when it has more than
+    /// [`MAX_HULL_VERTICES`] vertices ([`simplified`]: the margin grows by what the original hull
+    /// stands beyond the simpler one, so it still contains it by the margin), with every vertex
+    /// moved out along its faces' mean normal far enough that each face's plane moves out by at
+    /// least the margin (at a vertex sharper than about 78° from its faces the move is capped at
+    /// five margins). Errors: fewer than four points not in one plane, a negative or non-finite
+    /// margin.
     pub fn inflated_hull(points: &[Point3<f64>], margin_m: f64) -> Result<Self> {
         if !(margin_m.is_finite() && margin_m >= 0.0) {
             return Err(Error::InvalidConfig(format!("the robot filter's margin ([perception] robot_margin_m) must be ≥ 0 m, got {margin_m}")));
         }
-        let (vertices, triangles) = parry3d_f64::transformation::try_convex_hull(points)
-            .map_err(|e| Error::InvalidCloud(format!("a robot part has no convex hull: {e:?}")))?;
-        if triangles.len() < 4 {
-            return Err(Error::InvalidCloud(format!("a robot part's hull has {} faces; a solid needs 4", triangles.len())));
-        }
+        let (vertices, triangles) = convex_hull(points)?;
+        let (vertices, triangles, excess) = simplified(vertices, triangles)?;
+        let margin_m = margin_m + excess;
         let face_normal = |t: &[u32; 3]| {
             let [a, b, c] = t.map(|i| vertices[i as usize]);
             (b - a).cross(&(c - a)).try_normalize(1e-15)
@@ -78,6 +79,55 @@ impl FilterMesh {
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
     }
+}
+
+/// A hull with more vertices than this is simplified ([`simplified`]).
+const MAX_HULL_VERTICES: usize = 256;
+
+/// The voxel sides the simplification tries, coarsest first, metres: one hull vertex kept per
+/// voxel.
+const SIMPLIFY_VOXELS_M: [f64; 3] = [0.008, 0.004, 0.002];
+
+/// How far the original hull may stand beyond a simplified one, metres (added to the margin).
+const MAX_SIMPLIFY_EXCESS_M: f64 = 0.001;
+
+/// parry's convex hull of `points`, refused with fewer than four faces.
+fn convex_hull(points: &[Point3<f64>]) -> Result<(Vec<Point3<f64>>, Vec<[u32; 3]>)> {
+    let (vertices, triangles) = parry3d_f64::transformation::try_convex_hull(points)
+        .map_err(|e| Error::InvalidCloud(format!("a robot part has no convex hull: {e:?}")))?;
+    if triangles.len() < 4 {
+        return Err(Error::InvalidCloud(format!("a robot part's hull has {} faces; a solid needs 4", triangles.len())));
+    }
+    Ok((vertices, triangles))
+}
+
+/// A link mesh's hull has thousands of triangles (a smooth surface), each a rasterisation set-up
+/// per frame for a few pixels. Above [`MAX_HULL_VERTICES`], the hull of one vertex per voxel
+/// replaces it, at the coarsest of [`SIMPLIFY_VOXELS_M`] whose hull the original's vertices
+/// stand beyond by at most [`MAX_SIMPLIFY_EXCESS_M`] (the answer's last value: its planes pushed
+/// out by that, the simplified hull contains the original); the original when none does.
+fn simplified(vertices: Vec<Point3<f64>>, triangles: Vec<[u32; 3]>) -> Result<(Vec<Point3<f64>>, Vec<[u32; 3]>, f64)> {
+    if vertices.len() <= MAX_HULL_VERTICES {
+        return Ok((vertices, triangles, 0.0));
+    }
+    for size in SIMPLIFY_VOXELS_M {
+        let voxel = |p: &Point3<f64>| [p.x, p.y, p.z].map(|c| (c / size).floor() as i64);
+        let mut seen = std::collections::HashSet::new();
+        let kept: Vec<Point3<f64>> = vertices.iter().filter(|p| seen.insert(voxel(p))).copied().collect();
+        let Ok((fewer, faces)) = convex_hull(&kept) else { continue };
+        let planes: Vec<(Vector3<f64>, f64)> = faces
+            .iter()
+            .filter_map(|t| {
+                let [a, b, c] = t.map(|i| fewer[i as usize]);
+                (b - a).cross(&(c - a)).try_normalize(1e-15).map(|n| (n, n.dot(&a.coords)))
+            })
+            .collect();
+        let excess = vertices.iter().flat_map(|v| planes.iter().map(move |(n, d)| n.dot(&v.coords) - d)).fold(0.0f64, f64::max);
+        if excess <= MAX_SIMPLIFY_EXCESS_M {
+            return Ok((fewer, faces, excess));
+        }
+    }
+    Ok((vertices, triangles, 0.0))
 }
 
 /// A filter mesh at one pose.
@@ -199,6 +249,34 @@ mod tests {
         }
         assert!(FilterMesh::inflated_hull(&cube(0.05), -0.01).is_err());
         assert!(FilterMesh::inflated_hull(&[Point3::origin(); 3], 0.01).is_err());
+    }
+
+    /// Points on a sphere of `radius`, a Fibonacci lattice of `n`.
+    fn sphere(radius: f64, n: usize) -> Vec<Point3<f64>> {
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        (0..n)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+                let (r, a) = ((1.0 - z * z).sqrt(), golden * i as f64);
+                Point3::new(r * a.cos(), r * a.sin(), z) * radius
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_smooth_part_gets_a_simpler_hull_that_still_holds_every_point_by_the_margin() {
+        let (points, margin) = (sphere(0.05, 3000), 0.006);
+        let (_, full) = convex_hull(&points).unwrap();
+        let hull = FilterMesh::inflated_hull(&points, margin).unwrap();
+        assert!(hull.triangle_count() * 4 < full.len(), "{} of {} triangles", hull.triangle_count(), full.len());
+        for t in &hull.triangles {
+            let [a, b, c] = t.map(|i| hull.vertices[i as usize]);
+            let n = (b - a).cross(&(c - a)).normalize();
+            let outside = points.iter().map(|p| n.dot(&(p - a))).fold(f64::NEG_INFINITY, f64::max);
+            assert!(outside <= -margin + 1e-9, "a point {outside} m from a face, inside by less than the margin");
+        }
+        // Not much fatter than asked: the margin, the simplification's 1 mm and the cap's slack.
+        assert!(hull.vertices.iter().all(|v| v.coords.norm() < 0.05 + margin + 0.003));
     }
 
     #[test]
