@@ -28,6 +28,12 @@ pub struct SimConfig {
     /// is `inf` (never slides) for now: with 0.3 the spatula's closed loop reaches its goal in 6
     /// of 20 runs (20 without), its rotation pushes sliding (docs/running.md).
     pub push_friction: f64,
+    /// How far the object's true contact starts from the scenario's grasp, in the sliding plane
+    /// ([`super::InitialGraspError`]: a direction drawn from the seed), metres; default 0.
+    pub initial_grasp_error_m: f64,
+    /// How far the object's true grasp angle starts from the scenario's, either way, degrees;
+    /// default 0.
+    pub initial_grasp_error_deg: f64,
     /// Seed of the push errors and of the camera noise (`--seed` overrides it).
     pub seed: u64,
     /// The pusher touches the object when closer than this (or penetrating), metres.
@@ -53,6 +59,8 @@ impl Default for SimConfig {
             coupling_rad_per_m: 0.3,
             coupling_m_per_rad: 0.003,
             push_friction: f64::INFINITY,
+            initial_grasp_error_m: 0.0,
+            initial_grasp_error_deg: 0.0,
             seed: 1,
             contact_tolerance: 1e-4,
             slice_half_thickness: 0.008,
@@ -104,7 +112,13 @@ impl SimConfig {
         if let Some(height) = self.table_height.filter(|h| !h.is_finite()) {
             return Err(Error::InvalidConfig(format!("sim.table_height = {height} must be finite")));
         }
+        self.initial_grasp_error().validate()?;
         self.gripper.validate()
+    }
+
+    /// The size of the object's initial grasp error.
+    pub fn initial_grasp_error(&self) -> super::InitialGraspError {
+        super::InitialGraspError { translation_m: self.initial_grasp_error_m, rotation_deg: self.initial_grasp_error_deg }
     }
 }
 

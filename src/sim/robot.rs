@@ -91,12 +91,14 @@ fn arm_index(arm: Arm) -> usize {
 
 impl SimRobot {
     /// The robot of `robot` (grasping arm, initial joints) holding `object` in the grasp
-    /// `object_in_fingertip` (see [`grasp_pose`]). The grasp is settled onto the object's surface
+    /// `object_in_fingertip` (see [`grasp_pose`]), off by `[sim]`'s initial grasp error
+    /// ([`super::InitialGraspError`], none by default). The grasp is settled onto the object's surface
     /// (as [`World::new`] does), the grasping fingers are set to half the grasp width, F follows
     /// from forward kinematics and the object from F. Errors: invalid configurations, a grasp off
     /// the object, or an object wider than the gripper's stroke (2 × 25 mm) at the grasp.
     pub fn new(object: ObjectModel, object_in_fingertip: Pose, robot: &RobotConfig, sim: SimConfig) -> Result<Self> {
         robot.validate()?;
+        sim.validate()?;
         let model = DualArmModel::yumi();
         let q = robot.initial_joint_positions();
         let grasping_arm = robot.grasping_arm;
@@ -109,6 +111,7 @@ impl SimRobot {
         // A first world settles the grasp and measures the width between the fingertips; the
         // second one has F where the fingers at half that width put it.
         let (fingertip, pusher) = place(PROVISIONAL_FINGER_POSITION);
+        let object_in_fingertip = sim.initial_grasp_error().true_object_in_fingertip(&object_in_fingertip, sim.seed);
         let probe = World::new(object.clone(), object_in_fingertip, fingertip, pusher, sim.clone())?;
         let width = probe.grasp_width();
         if width > 2.0 * FINGER_STROKE {
