@@ -114,5 +114,5 @@ pub use segment::{
     CropRegion, Plane, PlaneFit, Segmentation, crop, fit_plane, remove_plane, segment_object,
 };
 pub use urdf_filter::{FilterMesh, PlacedFilterMesh, remove_robot_pixels};
-pub use view_normals::estimate_view_normals;
+pub use view_normals::{estimate_view_normals, with_view_like_normals};
 pub use voxel_index::{IndexedPoint, VoxelIndex};

@@ -11,34 +11,52 @@ use rayon::prelude::*;
 /// (points with fewer than three neighbours get the direction towards the viewpoint).
 pub fn estimate_view_normals(cloud: &PointCloud, radius_m: f64, viewpoint: Point3<f64>) -> Vec<Vector3<f64>> {
     let points = cloud.points();
+    let towards_view = |p: &Point3<f64>| (viewpoint - p).try_normalize(1e-12).unwrap_or(-Vector3::z());
     let Ok(index) = VoxelIndex::from_points(points, radius_m.max(1e-4)) else {
-        return points.iter().map(|p| (viewpoint - p).try_normalize(1e-12).unwrap_or(-Vector3::z())).collect();
+        return points.iter().map(towards_view).collect();
     };
-    points
-        .par_iter()
-        .map(|p| {
-            let towards_view = (viewpoint - p).try_normalize(1e-12).unwrap_or(-Vector3::z());
-            let mut count = 0usize;
-            let mut sum = Vector3::zeros();
-            let mut outer = Matrix3::zeros();
-            index.for_each_within(p, radius_m, |q, _| {
-                let d = q - p;
-                sum += d;
-                outer += d * d.transpose();
-                count += 1;
-            });
-            if count < 3 {
-                return towards_view;
-            }
-            let mean = sum / count as f64;
-            let covariance = outer / count as f64 - mean * mean.transpose();
-            match smallest_eigenvector(&covariance) {
-                Some(n) if n.dot(&towards_view) < 0.0 => -n,
-                Some(n) => n,
-                None => towards_view,
-            }
-        })
-        .collect()
+    points.par_iter().map(|p| facing(neighbourhood_normal(&index, p, radius_m), towards_view(p))).collect()
+}
+
+/// A model's normals estimated as a view's are ([`estimate_view_normals`]: over every
+/// neighbour within `radius_m`), each turned to agree with the model's own normal there; the
+/// model as it is when it has none. A mesh's exact face normals hide a box's outline from
+/// point-to-plane registration (a view of a box's top and one side constrains no slide along
+/// that side), where the views' normals, and the fused model's averaged from them, bend over
+/// an edge and carry it: a model registered to views should be seen the same way.
+pub fn with_view_like_normals(model: &PointCloud, radius_m: f64) -> crate::Result<PointCloud> {
+    let Some(own) = model.normals() else { return Ok(model.clone()) };
+    let Ok(index) = VoxelIndex::from_points(model.points(), radius_m.max(1e-4)) else { return Ok(model.clone()) };
+    let normals = model.points().par_iter().zip(own).map(|(p, n)| facing(neighbourhood_normal(&index, p, radius_m), *n)).collect();
+    model.clone().with_normals(normals)
+}
+
+/// The smallest eigenvector of the covariance of the points of `index` within `radius_m` of
+/// `p`; `None` with fewer than three or no dominant plane.
+fn neighbourhood_normal(index: &VoxelIndex, p: &Point3<f64>, radius_m: f64) -> Option<Vector3<f64>> {
+    let mut count = 0usize;
+    let mut sum = Vector3::zeros();
+    let mut outer = Matrix3::zeros();
+    index.for_each_within(p, radius_m, |q, _| {
+        let d = q - p;
+        sum += d;
+        outer += d * d.transpose();
+        count += 1;
+    });
+    if count < 3 {
+        return None;
+    }
+    let mean = sum / count as f64;
+    smallest_eigenvector(&(outer / count as f64 - mean * mean.transpose()))
+}
+
+/// `normal` turned to the side of `reference`; `reference` itself when there is no normal.
+fn facing(normal: Option<Vector3<f64>>, reference: Vector3<f64>) -> Vector3<f64> {
+    match normal {
+        Some(n) if n.dot(&reference) < 0.0 => -n,
+        Some(n) => n,
+        None => reference,
+    }
 }
 
 /// The unit eigenvector of the smallest eigenvalue of a symmetric 3×3 matrix, in closed form
