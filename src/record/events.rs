@@ -248,7 +248,8 @@ pub struct SessionOutcome {
     pub calibration: EstimateCalibration,
 }
 
-/// The registered (trusted, not first-view) estimates of a session compared with the
+/// The registered estimates of a session (trusted; a first view only when it was registered to a
+/// known model, not when it defined the model) compared with the
 /// simulator's truth: how many, and how many had the true grasp inside the χ²(3) 99 % bound of
 /// their covariance ([`crate::perception::GraspEstimate::covers`]). Zero without a truth.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]

@@ -3,124 +3,20 @@
 //! the grasp estimate c = <p, α> the planner starts from.
 
 use super::hypotheses::{is_tight_fit, most_plausible};
-use super::motion_gate::MotionGate;
 use super::object_view::object_view;
+use super::perception_config::PerceptionConfig;
 use super::robot_bodies::RobotFilterModel;
+use super::{PlanningModel, SessionConfig};
 use crate::cloud::PointCloud;
 use crate::control::PlacedPart;
 use crate::geometry::{PlanarGrasp, Pose, SlidingPlane};
 use crate::perception::{
-    estimate_grasp, planar_grasp, register, DepthFilter, DepthFrame, DepthViewSpace, FusedModel, FusionConfig, GraspEstimate, IcpConfig,
-    IcpMotion, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, RelocaliseConfig, RobotBody, relocalise,
+    estimate_grasp, planar_grasp, register, DepthFrame, DepthViewSpace, FusedModel, GraspEstimate, IcpMotion, IcpResult, IcpStatus,
+    IcpTarget, RobotBody, relocalise, with_view_like_normals,
 };
 use crate::{Error, Result};
 use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
 use std::sync::Arc;
-
-/// Parameters of the perception pipeline (the scenario's optional `[perception]` table).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PerceptionConfig {
-    /// Depth filtering before back-projection.
-    #[serde(skip)]
-    pub depth_filter: DepthFilter,
-    /// Radius of the view normals, metres.
-    pub normal_radius_m: f64,
-    /// Table plane fit: inlier distance, metres.
-    pub table_threshold_m: f64,
-    /// How far the URDF filter's robot model (each part's convex hull) is inflated, and the
-    /// margin of the grippers' boxes that views cannot see into, metres.
-    pub robot_margin_m: f64,
-    /// The URDF filter drops the readings inside a rendered robot part along their pixel's ray,
-    /// the part's depth span widened by this on both sides, metres.
-    pub robot_depth_tolerance_m: f64,
-    /// Views are cropped to this radius around the grasping fingertip, metres.
-    pub crop_radius_m: f64,
-    /// ICP parameters.
-    #[serde(skip)]
-    pub icp: IcpConfig,
-    /// ICP model structure parameters.
-    #[serde(skip)]
-    pub icp_target: IcpTargetConfig,
-    /// Fusion parameters.
-    #[serde(skip)]
-    pub fusion: FusionConfig,
-    /// The global search in the sliding plane when no local registration is trusted.
-    #[serde(skip)]
-    pub relocalise: RelocaliseConfig,
-    /// How far a registered grasp may be from the planned motion before a second look must
-    /// confirm it.
-    #[serde(skip)]
-    pub motion_gate: MotionGate,
-    /// The expected push motion is scaled by each of these factors to make ICP's starting
-    /// guesses (slip makes the real motion differ from the planned one); the best converged
-    /// registration wins.
-    pub motion_hypotheses: Vec<f64>,
-    /// An estimate whose contact lies further than this from the model's surface means the
-    /// object left the grasp, metres.
-    pub lost_distance_m: f64,
-    /// What a session plans on: the fused model of the frames seen so far (`"perceived"`,
-    /// default: the object may be novel, as a user's is) or the scenario's object model
-    /// (`"model"`: the known-object baseline, perception only says where it sits).
-    pub plan_on: PlanOn,
-}
-
-/// The `[perception] plan_on` choice (and `inhand eval --plan-on`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "snake_case")]
-pub enum PlanOn {
-    /// The fused model of the frames seen so far, with the space they observed.
-    #[default]
-    Perceived,
-    /// The scenario's mesh or shape, sampled.
-    Model,
-}
-
-impl PlanOn {
-    /// The name in scenario files: `perceived` or `model`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            PlanOn::Perceived => "perceived",
-            PlanOn::Model => "model",
-        }
-    }
-
-    /// The words in reports.
-    pub fn label(self) -> &'static str {
-        match self {
-            PlanOn::Perceived => "the perceived model (the fused views)",
-            PlanOn::Model => "the scenario's known model",
-        }
-    }
-}
-
-impl Default for PerceptionConfig {
-    fn default() -> Self {
-        Self {
-            depth_filter: DepthFilter::default(),
-            normal_radius_m: 0.006,
-            table_threshold_m: 0.006,
-            robot_margin_m: 0.006,
-            robot_depth_tolerance_m: 0.004,
-            crop_radius_m: 0.3,
-            // Elongated round objects (a bottle's body) are weakly conditioned along their axis,
-            // their ends still fix it: accept a lower conditioning than the library's default,
-            // which still refuses a plane (≈ 2e-4).
-            // A view of the object after a push overlaps the fused model by more than half: in
-            // the default evaluation's 778 registrations every one that matched under half of
-            // the view (3) was over 10 mm or 0.1 rad wrong, and no right one did.
-            icp: IcpConfig { min_conditioning: 6e-4, min_inlier_ratio: 0.5, ..IcpConfig::default() },
-            icp_target: IcpTargetConfig::default(),
-            fusion: FusionConfig::default(),
-            relocalise: RelocaliseConfig::default(),
-            motion_gate: MotionGate::default(),
-            motion_hypotheses: vec![1.0, 0.6, 1.4, 0.25, 1.8, 0.0],
-            lost_distance_m: 0.02,
-            plan_on: PlanOn::default(),
-        }
-    }
-}
 
 /// One estimate of the grasp.
 #[derive(Debug, Clone)]
@@ -196,6 +92,10 @@ pub struct GraspEstimator {
     unconfirmed: Option<GraspEstimate>,
     /// The robot model the URDF filter renders into each frame.
     robot_filter: Arc<RobotFilterModel>,
+    /// A known model of the object (object frame) the first view is registered to
+    /// ([`Self::locate_first_view_on`]); `None` once it has been, or when the first view defines
+    /// the model.
+    known_model: Option<IcpTarget>,
 }
 
 impl GraspEstimator {
@@ -217,7 +117,30 @@ impl GraspEstimator {
             last_grasp: None,
             unconfirmed: None,
             robot_filter,
+            known_model: None,
         })
+    }
+
+    /// The estimator of a session: with [`SessionConfig::perception`], and a known planning
+    /// model located in the first view ([`Self::locate_first_view_on`]).
+    pub fn for_session(config: &SessionConfig, plane: SlidingPlane) -> Result<Self> {
+        let mut estimator = Self::new(config.perception.clone(), plane)?;
+        if let PlanningModel::Known(model) = &config.planning_model {
+            estimator.locate_first_view_on(model)?;
+        }
+        Ok(estimator)
+    }
+
+    /// With a known model of the object (`plan_on = "model"`), the object's pose in the hand at
+    /// the start is not taken as given (issue 15, item 5): the first view is registered to
+    /// `model` (object frame), from the stated grasp and by a search of the sliding plane around
+    /// it, and fused where that registration puts it. Without, the first view defines the
+    /// model at the stated grasp.
+    /// The model's normals are estimated as the views' are ([`with_view_like_normals`]).
+    pub fn locate_first_view_on(&mut self, model: &PointCloud) -> Result<()> {
+        let model = with_view_like_normals(model, self.config.normal_radius_m)?;
+        self.known_model = Some(IcpTarget::new(&model, &self.config.icp_target)?);
+        Ok(())
     }
 
     /// The fused model in the object frame, once it has points.
@@ -257,8 +180,9 @@ impl GraspEstimator {
         }
     }
 
-    /// Observes `frame`. The first observation defines the model with the known initial grasp
-    /// `expected_object_in_fingertip`; later ones register to the model starting from each of
+    /// Observes `frame`. The first observation defines the model with the stated initial grasp
+    /// `expected_object_in_fingertip` (or where it registers to a known model,
+    /// [`Self::locate_first_view_on`]); later ones register to the model starting from each of
     /// `guesses` (object poses in F) and keep the best converged registration.
     pub fn observe(
         &mut self,
@@ -272,8 +196,7 @@ impl GraspEstimator {
             Err(failed) => return Ok(failed),
         };
         let Some(target) = &self.target else {
-            let object_in_world = robot.fingertip_in_world * expected_object_in_fingertip;
-            return self.fuse(&view_world, (frame, depth), object_in_world, robot, None);
+            return self.first_view(&view_world, (frame, depth), robot, expected_object_in_fingertip);
         };
         let mut results = Vec::with_capacity(guesses.len());
         for guess in guesses {
@@ -324,6 +247,35 @@ impl GraspEstimator {
         self.unconfirmed = None;
         let object_in_world = result.target_from_source.inverse();
         self.fuse(&view_world, (frame, depth), object_in_world, robot, Some(result))
+    }
+
+    /// The first view fused: at the stated grasp, or where it registers to the known model
+    /// (the registration from the stated grasp and the best cells of a plane search around it,
+    /// the most plausible of them kept, [`most_plausible`]). A view the known model does not
+    /// register to is the observation `Failed`, with the best attempt's reason.
+    fn first_view(
+        &mut self,
+        view_world: &PointCloud,
+        (frame, depth): (&DepthFrame, Vec<u16>),
+        robot: &RobotView,
+        stated_object_in_fingertip: &Pose,
+    ) -> Result<Observation> {
+        let stated_world = robot.fingertip_in_world * stated_object_in_fingertip;
+        let Some(known) = &self.known_model else {
+            return self.fuse(view_world, (frame, depth), stated_world, robot, None);
+        };
+        let (_, contact) = planar_grasp(stated_object_in_fingertip, &self.plane);
+        let mut pool = vec![self.register_grasp(view_world, known, &stated_world.inverse())?];
+        let plane = (&self.plane.normal(), &contact);
+        pool.extend(relocalise(view_world, known, &stated_world.inverse(), plane, &self.config.icp, &self.config.relocalise)?);
+        let Some(result) = most_plausible(&pool, &stated_world) else {
+            let why = pool.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no attempt".into(), |r| self.refusal(r));
+            return Ok(Observation::Failed(format!(
+                "the first view does not register to the known model ({why}), from the stated grasp nor by a search of the sliding plane"
+            )));
+        };
+        self.known_model = None;
+        self.fuse(view_world, (frame, depth), result.target_from_source.inverse(), robot, Some(result))
     }
 
     /// A registered grasp confident and far from any plausible motion is trusted only when a

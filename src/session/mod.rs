@@ -31,6 +31,7 @@ mod hypotheses;
 mod motion_gate;
 mod object_view;
 mod outcome;
+mod perception_config;
 mod planning;
 mod push_effect;
 mod reach;
@@ -44,7 +45,8 @@ mod task;
 
 pub use decide::{loop_planner, plans_from};
 pub(crate) use decide::{MISSED_CONTACTS, UNREACHABLE_PUSHES};
-pub use estimator::{Estimate, GraspEstimator, Observation, PerceptionConfig, PlanOn, RobotView};
+pub use estimator::{Estimate, GraspEstimator, Observation, RobotView};
+pub use perception_config::{PerceptionConfig, PlanOn};
 pub use motion_gate::MotionGate;
 pub use replay::{replay, ReplayReport, ReplayedStep};
 pub use reach::{ArmReach, AVOID_RADIUS};

@@ -2,7 +2,8 @@
 //! filter (the robot rendered at the frame's joint state and its readings dropped), back-
 //! projection, the table's removal, a crop around the grasp, and normals on what is left.
 
-use super::estimator::{PerceptionConfig, RobotView};
+use super::estimator::RobotView;
+use super::perception_config::PerceptionConfig;
 use super::robot_bodies::RobotFilterModel;
 use crate::cloud::PointCloud;
 use crate::perception::{

@@ -64,7 +64,7 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
     let config = SessionConfig { perception: scenario.perception.clone(), planning_model: model_cloud, ..SessionConfig::default() };
     let robot = &scenario.robot;
     let model = DualArmModel::yumi();
-    let mut estimator = GraspEstimator::new(config.perception.clone(), task.plane)?;
+    let mut estimator = GraspEstimator::for_session(&config, task.plane)?;
     let mut planning = LoopPlanning::new(&config, &task.planner);
     recorder.start(info)?;
     let mut expected = task.initial_object_in_fingertip;

@@ -54,7 +54,7 @@ pub fn run_session(
 ) -> Result<SessionOutcome> {
     let SessionParts { robot, source, truth, recorder } = parts;
     recorder.start(info)?;
-    let estimator = GraspEstimator::new(config.perception.clone(), task.plane)?;
+    let estimator = GraspEstimator::for_session(config, task.plane)?;
     let mut session = Session {
         task,
         robot_config,

@@ -2,6 +2,7 @@
 
 mod closed_loop;
 mod faults;
+mod initial_grasp;
 mod open_loop;
 mod perceived;
 mod push_effect;
