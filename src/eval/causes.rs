@@ -88,6 +88,7 @@ mod tests {
             estimate_error_rad: 0.0,
             verdict,
             calibration: EstimateCalibration::default(),
+            robot_point_fractions: Vec::new(),
         };
         RunRecord { spec, outcome: Ok(outcome), why: Some(why.to_string()) }
     }

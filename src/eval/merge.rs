@@ -142,6 +142,7 @@ fn run_from_json(run: &Value) -> std::result::Result<(RunKey, std::result::Resul
             checked: usize_of("estimates_checked").unwrap_or(0),
             covered: usize_of("estimates_covered").unwrap_or(0),
         },
+        robot_point_fractions: run["robot_point_fractions"].as_array().map_or_else(Vec::new, |values| values.iter().filter_map(|v| v.as_f64()).collect()),
     };
     Ok((key, Ok(outcome)))
 }

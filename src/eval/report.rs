@@ -85,6 +85,14 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
         let fraction = if c.checked == 0 { "–".to_string() } else { format!("{} ({:.1} %)", c.covered, 100.0 * c.covered as f64 / c.checked as f64) };
         let _ = writeln!(md, "| {} | {} | {} |", mode.label(), c.checked, fraction);
     }
+    let _ = writeln!(md, "\n## Robot points left in the object's view\n");
+    let _ = writeln!(md, "Per frame the loop segmented, the fraction of the object's view read from pixels the simulator drew the robot in (an arm link, the body, a gripper).\n");
+    let _ = writeln!(md, "| mode | frames | median | 95th percentile |\n|---|---|---|---|");
+    for (mode, stats) in Mode::BOTH.iter().zip(&summary.overall) {
+        let r = stats.robot_points;
+        let percent = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.2} %", 100.0 * v));
+        let _ = writeln!(md, "| {} | {} | {} | {} |", mode.label(), r.frames, percent(r.median), percent(r.p95));
+    }
     let _ = writeln!(md, "\n## Success rate against slip, every object\n");
     let _ = writeln!(md, "| slip | closed loop | open loop |\n|---|---|---|");
     for level in &summary.slips {

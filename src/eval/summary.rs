@@ -40,6 +40,20 @@ pub struct ModeStats {
     /// Registered estimates compared with the truth, and how many had it inside their
     /// covariance's χ²(3) 99 % bound (summed over the runs).
     pub calibration: EstimateCalibration,
+    /// Frames with an object view (over the runs), and the median and 95th percentile of the
+    /// fraction of a view's points that showed the robot (the simulator's labels).
+    pub robot_points: RobotPointStats,
+}
+
+/// How much of the robot the object's views kept, over the frames of a set of runs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct RobotPointStats {
+    /// Frames counted.
+    pub frames: usize,
+    /// The median frame's fraction of robot points (`None` without frames).
+    pub median: Option<f64>,
+    /// The 95th percentile's.
+    pub p95: Option<f64>,
 }
 
 impl ModeStats {
@@ -79,6 +93,10 @@ impl ModeStats {
             calibration: EstimateCalibration {
                 checked: outcomes.iter().map(|o| o.calibration.checked).sum(),
                 covered: outcomes.iter().map(|o| o.calibration.covered).sum(),
+            },
+            robot_points: {
+                let fractions: Vec<f64> = outcomes.iter().flat_map(|o| o.robot_point_fractions.iter().copied()).collect();
+                RobotPointStats { frames: fractions.len(), median: percentile(&fractions, 0.5), p95: percentile(&fractions, 0.95) }
             },
         }
     }
@@ -160,6 +178,8 @@ mod tests {
             estimate_error_rad: 0.0,
             verdict: if success { Verdict::Reached } else { Verdict::MaxPushes },
             calibration: EstimateCalibration { checked: 4, covered: if success { 4 } else { 3 } },
+            // Two frames each: none of the robot, and a hundredth of it when the run failed.
+            robot_point_fractions: vec![0.0, if success { 0.0 } else { 0.01 }],
         });
         RunRecord { spec, outcome, why: None }
     }
@@ -189,6 +209,9 @@ mod tests {
         // Successes covered 4 of 4 estimates, failures 3 of 4; an error counts none.
         assert_eq!(closed.calibration, EstimateCalibration { checked: 8, covered: 8 });
         assert_eq!(open.calibration, EstimateCalibration { checked: 8, covered: 7 });
+        // Closed loop: four frames, all clean; open loop: one of four with robot points.
+        assert_eq!(closed.robot_points, RobotPointStats { frames: 4, median: Some(0.0), p95: Some(0.0) });
+        assert_eq!(open.robot_points, RobotPointStats { frames: 4, median: Some(0.0), p95: Some(0.01) });
         let a = &summary.objects[0].modes;
         assert_eq!((a[0].successes, a[0].runs, a[1].successes, a[1].runs), (2, 2, 0, 1));
         let slip_03 = &summary.slips[1];

@@ -246,6 +246,10 @@ pub struct SessionOutcome {
     /// How well the registered estimates' covariances covered the simulator's truth.
     #[serde(default)]
     pub calibration: EstimateCalibration,
+    /// For each frame the loop segmented an object view from, the fraction of the view's points
+    /// read from pixels the simulator drew the robot in (empty without a simulator).
+    #[serde(default)]
+    pub robot_point_fractions: Vec<f64>,
 }
 
 /// The registered estimates of a session (trusted; a first view only when it was registered to a
@@ -276,6 +280,7 @@ impl SessionOutcome {
             "verdict": self.verdict.as_str(),
             "estimates_checked": self.calibration.checked,
             "estimates_covered": self.calibration.covered,
+            "robot_point_fractions": self.robot_point_fractions,
         })
     }
 }

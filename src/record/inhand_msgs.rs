@@ -289,6 +289,7 @@ impl Ros2Message for SessionOutcome {
         w.string(self.verdict.as_str());
         write_count(w, self.calibration.checked);
         write_count(w, self.calibration.covered);
+        w.f64_sequence(&self.robot_point_fractions);
     }
     fn read_fields(r: &mut CdrReader<'_>) -> CdrResult<Self> {
         Ok(Self {
@@ -310,6 +311,8 @@ impl Ros2Message for SessionOutcome {
             } else {
                 EstimateCalibration { checked: read_count(r, "estimates_checked")?, covered: read_count(r, "estimates_covered")? }
             },
+            // Recordings made before the robot's points were counted end here.
+            robot_point_fractions: if r.at_end() { Vec::new() } else { r.f64_sequence()? },
         })
     }
 }
@@ -386,27 +389,39 @@ mod tests {
                 estimate_error_rad: 2e-3,
                 verdict,
                 calibration: EstimateCalibration { checked: 5, covered: 4 },
+                robot_point_fractions: vec![0.0, 0.1 + 0.2, 1e-300],
             };
             assert_eq!(SessionOutcome::from_cdr(&outcome.to_cdr()), Ok(outcome));
         }
     }
 
     #[test]
-    fn an_outcome_recorded_before_the_calibration_fields_reads_with_none_checked() {
-        // The message as recordings before those fields wrote it: it ends with the verdict.
-        let mut w = CdrWriter::with_capacity(128);
-        w.bool(true);
-        w.u64(3);
-        for count in [2u64, 1] {
-            w.u64(count);
-        }
-        for value in [0.001, 0.01, 2e-4, 1e-3] {
-            w.f64(value);
-        }
-        w.string("reached");
-        let outcome = SessionOutcome::from_cdr(&w.into_bytes()).expect("an older outcome reads");
+    fn outcomes_recorded_before_the_calibration_and_robot_point_fields_read_with_none() {
+        // The message as recordings before those fields wrote it: it ends with the verdict, or
+        // (before the robot's points were counted) with the calibration counts.
+        let older = |calibration: bool| {
+            let mut w = CdrWriter::with_capacity(128);
+            w.bool(true);
+            w.u64(3);
+            for count in [2u64, 1] {
+                w.u64(count);
+            }
+            for value in [0.001, 0.01, 2e-4, 1e-3] {
+                w.f64(value);
+            }
+            w.string("reached");
+            if calibration {
+                w.u64(5);
+                w.u64(4);
+            }
+            SessionOutcome::from_cdr(&w.into_bytes()).expect("an older outcome reads")
+        };
+        let outcome = older(false);
         assert_eq!((outcome.verdict, outcome.pushes_executed, outcome.replans), (Verdict::Reached, 2, 1));
         assert_eq!(outcome.calibration, EstimateCalibration::default());
+        let outcome = older(true);
+        assert_eq!(outcome.calibration, EstimateCalibration { checked: 5, covered: 4 });
+        assert!(outcome.robot_point_fractions.is_empty());
     }
 
     #[test]

@@ -96,6 +96,8 @@ pub struct GraspEstimator {
     /// ([`Self::locate_first_view_on`]); `None` once it has been, or when the first view defines
     /// the model.
     known_model: Option<IcpTarget>,
+    /// The object points of the last frame (world frame), when it had any.
+    last_view: Option<PointCloud>,
 }
 
 impl GraspEstimator {
@@ -118,6 +120,7 @@ impl GraspEstimator {
             unconfirmed: None,
             robot_filter,
             known_model: None,
+            last_view: None,
         })
     }
 
@@ -173,11 +176,20 @@ impl GraspEstimator {
     /// object in it is the observation `Failed`.
     fn next_view(&mut self, frame: &DepthFrame, robot: &RobotView) -> Result<std::result::Result<(PointCloud, Vec<u16>), Observation>> {
         self.frames_seen += 1;
+        self.last_view = None;
         match self.object_view(frame, robot) {
-            Ok(view) => Ok(Ok(view)),
+            Ok(view) => {
+                self.last_view = Some(view.0.clone());
+                Ok(Ok(view))
+            }
             Err(Error::InvalidCloud(why)) => Ok(Err(Observation::Failed(format!("no object in view: {why}")))),
             Err(e) => Err(e),
         }
+    }
+
+    /// The object points (world frame) segmented from the last observed frame, if it had any.
+    pub fn last_view(&self) -> Option<&PointCloud> {
+        self.last_view.as_ref()
     }
 
     /// Observes `frame`. The first observation defines the model with the stated initial grasp

@@ -17,6 +17,8 @@ pub(super) struct Counts {
     pub plans: usize,
     /// The registered estimates against the truth ([`count_calibration`]).
     pub calibration: EstimateCalibration,
+    /// Per segmented frame, the fraction of the object's view that showed the robot.
+    pub robot_point_fractions: Vec<f64>,
 }
 
 /// The session's result: errors of the true grasp (the simulator's `truth`, else the last
@@ -46,6 +48,7 @@ pub(super) fn session_outcome(
         estimate_error_rad,
         verdict,
         calibration: counts.calibration,
+        robot_point_fractions: counts.robot_point_fractions,
     }
 }
 

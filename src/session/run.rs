@@ -16,7 +16,7 @@ use crate::control::{
     execute_push, park_pusher, turn_held_object, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
 };
 use crate::geometry::Pose;
-use crate::perception::GraspEstimate;
+use crate::perception::{DepthFrame, GraspEstimate};
 use crate::planner::{Plan, Push, PushMotion};
 use crate::record::{
     EstimateCalibration, GraspRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder,
@@ -78,6 +78,7 @@ pub fn run_session(
         view_offset: 0.0,
         held_after_look: None,
         calibration: EstimateCalibration::default(),
+        robot_point_fractions: Vec::new(),
     };
     let result = session.run(info.seed);
     let outcome = match &result {
@@ -121,6 +122,8 @@ struct Session<'a> {
     held_after_look: Option<GraspEstimate>,
     /// The registered estimates' covariances against the truth.
     calibration: EstimateCalibration,
+    /// Per segmented frame, the fraction of the object's view that showed the robot (truth).
+    robot_point_fractions: Vec<f64>,
 }
 
 /// What one observation left the loop with.
@@ -140,7 +143,12 @@ impl Session<'_> {
     fn outcome(&self, verdict: Verdict, seed: u64) -> SessionOutcome {
         let truth = self.truth.map(|t| self.task.grasp_of(&t.object_in_fingertip()));
         let estimate = self.last.as_ref().map(|e| e.grasp.grasp);
-        let counts = outcome::Counts { pushes: self.pushes, plans: self.plans, calibration: self.calibration };
+        let counts = outcome::Counts {
+            pushes: self.pushes,
+            plans: self.plans,
+            calibration: self.calibration,
+            robot_point_fractions: self.robot_point_fractions.clone(),
+        };
         outcome::session_outcome(self.task, truth, estimate, counts, verdict, seed)
     }
 
@@ -293,6 +301,7 @@ impl Session<'_> {
                 Some(held) => self.estimator.observe_held(&frame, &view, held)?,
                 None => self.estimator.observe(&frame, &view, expected, guesses)?,
             };
+            self.count_robot_points(&frame);
             match observation {
                 Observation::Estimated(estimate) => {
                     self.check_calibration(&estimate);
@@ -326,6 +335,14 @@ impl Session<'_> {
         let (Some(truth), Some(_)) = (self.truth, &estimate.registration) else { return };
         let truth = self.task.grasp_of(&truth.object_in_fingertip());
         outcome::count_calibration(&mut self.calibration, self.config, &estimate.grasp, &truth);
+    }
+
+    /// Counts the robot's points left in the last frame's object view, against the truth.
+    fn count_robot_points(&mut self, frame: &DepthFrame) {
+        let (Some(truth), Some(view)) = (self.truth, self.estimator.last_view()) else { return };
+        if let Some(robot) = truth.robot_points(view.points(), frame) {
+            self.robot_point_fractions.push(robot as f64 / view.len().max(1) as f64);
+        }
     }
 
     fn check_interrupted(&self) -> Result<()> {

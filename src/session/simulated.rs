@@ -7,7 +7,8 @@ use crate::control::{Arm, Contact, DualArm, GripperCommand, JointVector};
 use crate::geometry::Pose;
 use crate::perception::DepthFrame;
 use crate::scenario::Scenario;
-use crate::sim::{DepthCamera, Faults, SimRobot};
+use crate::sim::{DepthCamera, Faults, SimRobot, SurfaceLabel};
+use nalgebra::Point3;
 use crate::{Error, Result};
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -24,6 +25,8 @@ pub struct SimCamera {
     camera: DepthCamera,
     next_frame: u64,
     faults: Faults,
+    /// The simulator's label of each pixel of the last frame (shared with [`SimTruth`]).
+    labels: Rc<RefCell<Vec<SurfaceLabel>>>,
 }
 
 /// Builds the simulated lab of a scenario: its object in the scenario's grasp, the YuMi in the
@@ -37,7 +40,8 @@ pub fn simulated_lab(scenario: &Scenario, task: &Task, seed: u64) -> Result<(Sim
     let camera = DepthCamera::new(&scenario.camera, robot.world())?;
     let robot = Rc::new(RefCell::new(robot));
     let faults = scenario.faults.clone();
-    Ok((SimArms(robot.clone(), faults.clone()), SimCamera { robot, camera, next_frame: 0, faults }))
+    let labels = Rc::default();
+    Ok((SimArms(robot.clone(), faults.clone()), SimCamera { robot, camera, next_frame: 0, faults, labels }))
 }
 
 impl SimArms {
@@ -74,27 +78,45 @@ impl DualArm for SimArms {
 impl DepthSource for SimCamera {
     fn capture(&mut self, time: f64) -> Result<Option<DepthFrame>> {
         let robot = self.robot.borrow();
-        let mut frame = self.camera.render_lab(robot.world(), &robot.surfaces()?, self.next_frame, time)?.frame;
+        let rendered = self.camera.render_lab(robot.world(), &robot.surfaces()?, self.next_frame, time)?;
+        *self.labels.borrow_mut() = rendered.labels;
+        let mut frame = rendered.frame;
         self.faults.damage_frame(self.next_frame, &mut frame.depth, frame.intrinsics.width as usize);
         self.next_frame += 1;
         Ok(Some(frame))
     }
 }
 
-/// The simulator's truth (a handle on the shared simulator).
+/// The simulator's truth (a handle on the shared simulator, and the last frame's labels).
 #[derive(Debug, Clone)]
-pub struct SimTruth(Rc<RefCell<SimRobot>>);
+pub struct SimTruth(Rc<RefCell<SimRobot>>, Rc<RefCell<Vec<SurfaceLabel>>>);
 
 impl SimCamera {
     /// The simulator's truth, to hand to the loop beside the camera.
     pub fn truth(&self) -> SimTruth {
-        SimTruth(self.robot.clone())
+        SimTruth(self.robot.clone(), self.labels.clone())
     }
 }
 
 impl GroundTruth for SimTruth {
     fn object_in_fingertip(&self) -> Pose {
         self.0.borrow().world().object_in_fingertip()
+    }
+
+    /// Each point is projected back to its pixel through the pose the frame reports (the one
+    /// perception back-projected with) and counted when the simulator drew an arm link, the
+    /// body or a gripper there.
+    fn robot_points(&self, points: &[Point3<f64>], frame: &DepthFrame) -> Option<usize> {
+        let labels = self.1.borrow();
+        let k = &frame.intrinsics;
+        let world_in_camera = frame.camera_in_world.inverse();
+        let label_at = |p: &Point3<f64>| {
+            let c = world_in_camera * p;
+            let (col, row) = ((k.fx * c.x / c.z + k.cx).round(), (k.fy * c.y / c.z + k.cy).round());
+            let inside = c.z > 0.0 && (0.0..f64::from(k.width)).contains(&col) && (0.0..f64::from(k.height)).contains(&row);
+            inside.then(|| labels.get(row as usize * k.width as usize + col as usize)).flatten()
+        };
+        (labels.len() == k.width as usize * k.height as usize).then(|| points.iter().filter(|p| label_at(p).is_some_and(|l| l.is_robot())).count())
     }
 }
 

@@ -2,6 +2,7 @@
 //! depth PNGs. The loop only sees [`DepthSource`].
 
 use crate::geometry::Pose;
+use nalgebra::Point3;
 use crate::perception::{read_camera_json, read_depth_frame, DepthFrame};
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -12,10 +13,17 @@ pub trait DepthSource {
     fn capture(&mut self, time: f64) -> Result<Option<DepthFrame>>;
 }
 
-/// What a simulator knows and a lab does not: the object's true pose in the fingertip frame.
+/// What a simulator knows and a lab does not: the object's true pose in the fingertip frame,
+/// and what each pixel of the last frame showed.
 pub trait GroundTruth {
     /// The true `object_in_fingertip`.
     fn object_in_fingertip(&self) -> Pose;
+
+    /// How many of `points` (world frame, back-projected from the last captured `frame` at its
+    /// reported camera pose) were read from pixels that showed the robot; `None` when unknown.
+    fn robot_points(&self, _points: &[Point3<f64>], _frame: &DepthFrame) -> Option<usize> {
+        None
+    }
 }
 
 /// A folder of 16-bit depth PNGs (read in file-name order) with the camera JSON that describes

@@ -39,6 +39,13 @@ pub enum SurfaceLabel {
     Table,
 }
 
+impl SurfaceLabel {
+    /// An arm link, the body or a gripper: the robot, which perception must remove.
+    pub fn is_robot(self) -> bool {
+        matches!(self, SurfaceLabel::RobotArm | SurfaceLabel::GraspingGripper | SurfaceLabel::Pusher)
+    }
+}
+
 /// One box of a gripper, placed in the world.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GripperBox {

@@ -3,7 +3,7 @@
 //! on the object's true surface, measured against the simulator's mesh at its true pose, and holds
 //! no more robot points than without them.
 
-use super::lab::{is_robot, lab_with, labels_of, view_at};
+use super::lab::{lab_with, labels_of, view_at};
 use inhand::control::DualArm;
 use inhand::parry3d::query::PointQuery;
 use inhand::session::{GraspEstimator, PerceptionConfig};
@@ -35,7 +35,7 @@ fn surface_counts(stem: &str, config: impl Fn(&mut PerceptionConfig)) -> Surface
         points: view.len(),
         beyond_3mm: distances.iter().filter(|d| **d > 0.003).count(),
         beyond_10mm: distances.iter().filter(|d| **d > 0.010).count(),
-        robot: labels.iter().filter(|l| is_robot(**l)).count(),
+        robot: labels.iter().filter(|l| l.is_robot()).count(),
     }
 }
 

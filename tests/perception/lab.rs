@@ -34,11 +34,6 @@ pub(super) fn view_at(robot: &SimRobot, joints: &JointVector) -> RobotView {
     }
 }
 
-/// Whether a pixel shows the robot (an arm link, the body or a gripper).
-pub(super) fn is_robot(label: SurfaceLabel) -> bool {
-    matches!(label, SurfaceLabel::RobotArm | SurfaceLabel::GraspingGripper | SurfaceLabel::Pusher)
-}
-
 /// The simulator's label of each point of a world-frame view (the pixel it was read from, through
 /// the true camera).
 pub(super) fn labels_of(points: &[Point3<f64>], camera: &DepthCamera, rendered: &RenderedFrame) -> Vec<SurfaceLabel> {

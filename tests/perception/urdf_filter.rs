@@ -3,11 +3,12 @@
 //! rendering its own inflated hulls of those meshes at the reported joint state into a z-buffer.
 //! Robot points are counted against the simulator's per-pixel labels.
 
-use super::lab::{is_robot, lab_with, labels_of, view_at};
+use super::lab::{lab_with, labels_of, view_at};
 use inhand::control::{Arm, DualArm};
 use inhand::session::{GraspEstimator, PerceptionConfig, RobotView};
 use inhand::sim::{DepthCamera, KinectArtefacts, SimRobot, SurfaceLabel};
-use inhand::session::Task;
+use inhand::perception::back_project;
+use inhand::session::{simulated_lab, DepthSource, GroundTruth, Task};
 
 /// A scenario's lab with the time-of-flight artefacts off: the filter alone (`artefacts.rs`
 /// measures it with them).
@@ -36,7 +37,7 @@ fn segment_counts(stem: &str, told: impl Fn(&SimRobot) -> RobotView, config: imp
     let labels = labels_of(view.points(), &camera, &rendered);
     let object_pixels = rendered.labels.iter().zip(&rendered.frame.depth).filter(|(l, d)| **l == SurfaceLabel::Object && **d != 0).count();
     SegmentCounts {
-        robot: labels.iter().filter(|l| is_robot(**l)).count(),
+        robot: labels.iter().filter(|l| l.is_robot()).count(),
         object: labels.iter().filter(|l| **l == SurfaceLabel::Object).count(),
         object_readings: object_pixels,
     }
@@ -94,4 +95,22 @@ fn a_negative_filter_margin_or_tolerance_is_a_clear_configuration_error() {
         let error = GraspEstimator::new(config, task.plane).expect_err("refused").to_string();
         assert!(error.contains(key), "{error}");
     }
+}
+
+#[test]
+fn the_simulators_truth_counts_a_views_robot_points_as_its_pixel_labels_do() {
+    // The scenario as shipped, in the tests' lab and in a session's.
+    let (robot, camera, task, _) = lab_with("paper_plug_box", |_| {});
+    let rendered = camera.render_lab(robot.world(), &robot.surfaces().unwrap(), 0, 0.0).unwrap();
+    let s = crate::support::scenario("paper_plug_box");
+    let (_, mut session_camera) = simulated_lab(&s, &task, s.sim.seed).unwrap();
+    let truth = session_camera.truth();
+    let frame = session_camera.capture(0.0).unwrap().expect("a frame");
+    assert_eq!(frame.depth, rendered.frame.depth, "the session's camera renders the same first frame");
+    // Every reading of the frame, unfiltered: its robot points are the robot pixels with a reading.
+    let all = back_project(&frame, &frame.depth, None).unwrap().unwrap().transformed(&frame.camera_in_world);
+    let labelled = rendered.labels.iter().zip(&frame.depth).filter(|(l, d)| l.is_robot() && **d != 0).count();
+    assert_eq!(truth.robot_points(all.points(), &frame), Some(labelled));
+    assert!(labelled > 5_000, "the robot is in view: {labelled} readings");
+    assert_eq!(truth.robot_points(&[], &frame), Some(0));
 }

@@ -119,6 +119,7 @@ pub(crate) fn session_events() -> SessionEvents {
         estimate_error_rad: 0.01 / 9.0,
         verdict: Verdict::Reached,
         calibration: Default::default(),
+        robot_point_fractions: vec![0.0, 1.0 / 3.0, 2e-3],
     };
     SessionEvents { info, states, frames, objects, steps, outcome }
 }

@@ -68,6 +68,12 @@ fn a_recorded_session_replays_to_the_same_estimates_and_plans() {
     let run = json(&stdout);
     let pushes = run["pushes_executed"].as_u64().unwrap();
     assert!(pushes >= 2);
+    // The robot's points left in each segmented view, counted against the simulator's labels.
+    let mut fractions: Vec<f64> = run["robot_point_fractions"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert!(fractions.len() as u64 > pushes, "a view before every push and one after the last: {fractions:?}");
+    assert!(fractions.iter().all(|f| (0.0..=1.0).contains(f)), "{fractions:?}");
+    fractions.sort_by(f64::total_cmp);
+    assert!(fractions[fractions.len() / 2] <= 0.005, "the median frame keeps at most 0.5 % robot points: {fractions:?}");
 
     let (code, stdout, stderr) = inhand(&["info", mcap.to_str().unwrap(), "--json"]);
     assert_eq!(code, 0, "{stderr}");

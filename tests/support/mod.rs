@@ -125,5 +125,6 @@ pub(crate) fn no_plan_outcome() -> inhand::record::SessionOutcome {
         estimate_error_rad: 0.0,
         verdict: inhand::record::Verdict::NoPlan,
         calibration: Default::default(),
+        robot_point_fractions: Vec::new(),
     }
 }

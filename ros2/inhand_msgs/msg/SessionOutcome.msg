@@ -19,3 +19,7 @@ string verdict
 # recordings made before these fields existed).
 uint64 estimates_checked
 uint64 estimates_covered
+# For each frame the loop segmented an object view from, the fraction of the view's points read
+# from pixels the simulator drew the robot in (empty without a simulator; absent in recordings
+# made before this field existed).
+float64[] robot_point_fractions
