@@ -94,6 +94,8 @@ impl SimConfig {
             ("coupling_m_per_rad", self.coupling_m_per_rad),
             ("contact_tolerance", self.contact_tolerance),
             ("table_clearance", self.table_clearance),
+            ("initial_grasp_error_m", self.initial_grasp_error_m),
+            ("initial_grasp_error_deg", self.initial_grasp_error_deg),
         ];
         for (name, value) in non_negative {
             if !(value.is_finite() && value >= 0.0) {
@@ -112,7 +114,6 @@ impl SimConfig {
         if let Some(height) = self.table_height.filter(|h| !h.is_finite()) {
             return Err(Error::InvalidConfig(format!("sim.table_height = {height} must be finite")));
         }
-        self.initial_grasp_error().validate()?;
         self.gripper.validate()
     }
 

@@ -5,7 +5,6 @@
 //! III-C), while the loop is told the scenario's grasp.
 
 use crate::geometry::Pose;
-use crate::{Error, Result};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -23,16 +22,6 @@ pub struct InitialGraspError {
 }
 
 impl InitialGraspError {
-    /// Both sizes finite and ≥ 0.
-    pub fn validate(&self) -> Result<()> {
-        for (key, value) in [("initial_grasp_error_m", self.translation_m), ("initial_grasp_error_deg", self.rotation_deg)] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(Error::InvalidConfig(format!("sim.{key} = {value} must be finite and >= 0")));
-            }
-        }
-        Ok(())
-    }
-
     /// The object's true pose in the fingertip frame F for the stated `object_in_fingertip`:
     /// slid across the closing axis (F's z) by `translation_m` in a direction drawn from `seed`,
     /// and turned about it, through the contact (F's origin), by `rotation_deg` either way.
@@ -72,6 +61,5 @@ mod tests {
         assert!(headings.len() > 4, "the directions come from the seed");
         let none = InitialGraspError { translation_m: 0.0, rotation_deg: 0.0 };
         assert_eq!(none.true_object_in_fingertip(&stated, 3), stated);
-        assert!(InitialGraspError { translation_m: -1.0, rotation_deg: 0.0 }.validate().is_err());
     }
 }

@@ -39,6 +39,13 @@ fn grasp_is_settled_onto_the_surface_and_refused_off_the_object() {
     assert!(World::new(object(), beside, beside.inverse(), far_pusher(), SimConfig::default()).is_err());
     let bad = SimConfig { slice_half_thickness: 0.0, ..SimConfig::default() };
     assert!(World::new(object(), hovering, hovering.inverse(), far_pusher(), bad).is_err());
+    for (key, bad) in [
+        ("initial_grasp_error_m", SimConfig { initial_grasp_error_m: -0.001, ..SimConfig::default() }),
+        ("initial_grasp_error_deg", SimConfig { initial_grasp_error_deg: f64::NAN, ..SimConfig::default() }),
+    ] {
+        let error = bad.validate().expect_err("refused").to_string();
+        assert!(error.contains(key), "{error}");
+    }
 }
 
 #[test]
