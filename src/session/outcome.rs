@@ -2,10 +2,13 @@
 //! grasp's errors against cd, the last estimate's against the truth) and how honest the
 //! estimates' uncertainty was.
 
-use super::SessionConfig;
+use super::estimator::Estimate;
+use super::source::GroundTruth;
 use super::task::Task;
+use super::SessionConfig;
+use crate::cloud::PointCloud;
 use crate::geometry::{PlanarGrasp, wrap_angle};
-use crate::perception::GraspEstimate;
+use crate::perception::{DepthFrame, GraspEstimate};
 use crate::record::{EstimateCalibration, SessionOutcome, Verdict};
 use nalgebra::{Matrix3, Vector3};
 
@@ -15,10 +18,33 @@ pub(super) struct Counts {
     pub pushes: usize,
     /// Plans made (the first included).
     pub plans: usize,
+    /// What was checked against the truth on the way.
+    pub checks: TruthChecks,
+}
+
+/// What the loop checks against the simulator's truth as it goes.
+#[derive(Debug, Clone, Default)]
+pub(super) struct TruthChecks {
     /// The registered estimates against the truth ([`count_calibration`]).
     pub calibration: EstimateCalibration,
     /// Per segmented frame, the fraction of the object's view that showed the robot.
     pub robot_point_fractions: Vec<f64>,
+}
+
+impl TruthChecks {
+    /// Counts a registered `estimate` against the truth of its frame ([`count_calibration`]).
+    pub(super) fn estimate(&mut self, config: &SessionConfig, task: &Task, truth: &dyn GroundTruth, estimate: &Estimate) {
+        if estimate.registration.is_some() {
+            count_calibration(&mut self.calibration, config, &estimate.grasp, &task.grasp_of(&truth.object_in_fingertip()));
+        }
+    }
+
+    /// Counts the robot's points left in `view`, the object view segmented from `frame`.
+    pub(super) fn view(&mut self, truth: &dyn GroundTruth, view: &PointCloud, frame: &DepthFrame) {
+        if let Some(robot) = truth.robot_points(view.points(), frame) {
+            self.robot_point_fractions.push(robot as f64 / view.len().max(1) as f64);
+        }
+    }
 }
 
 /// The session's result: errors of the true grasp (the simulator's `truth`, else the last
@@ -47,15 +73,15 @@ pub(super) fn session_outcome(
         estimate_error_m,
         estimate_error_rad,
         verdict,
-        calibration: counts.calibration,
-        robot_point_fractions: counts.robot_point_fractions,
+        calibration: counts.checks.calibration,
+        robot_point_fractions: counts.checks.robot_point_fractions,
     }
 }
 
 /// Counts a registered `estimate` against the `truth` of its frame, under the uncertainty the
 /// loop acts on: the estimate's covariance and the floors of the systematic errors it does not
 /// see ([`SessionConfig::min_position_uncertainty_m`], [`SessionConfig::min_angle_uncertainty_rad`]).
-pub(super) fn count_calibration(
+fn count_calibration(
     calibration: &mut EstimateCalibration,
     config: &SessionConfig,
     estimate: &GraspEstimate,

@@ -16,10 +16,10 @@ use crate::control::{
     execute_push, park_pusher, turn_held_object, DualArm, DualArmModel, PushCommand, PushMotion as ArmMotion, PushReport, PushStep, RobotConfig, StepOutcome,
 };
 use crate::geometry::Pose;
-use crate::perception::{DepthFrame, GraspEstimate};
+use crate::perception::GraspEstimate;
 use crate::planner::{Plan, Push, PushMotion};
 use crate::record::{
-    EstimateCalibration, GraspRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder,
+    GraspRecord, PlanRecord, PlannedPush, PlaneChange, PushRecord, Recorder,
     SessionInfo, SessionOutcome, StepRecord, Verdict,
 };
 use crate::{Error, Result};
@@ -77,8 +77,7 @@ pub fn run_session(
         view_turns: 0,
         view_offset: 0.0,
         held_after_look: None,
-        calibration: EstimateCalibration::default(),
-        robot_point_fractions: Vec::new(),
+        checks: outcome::TruthChecks::default(),
     };
     let result = session.run(info.seed);
     let outcome = match &result {
@@ -120,10 +119,8 @@ struct Session<'a> {
     view_offset: f64,
     /// After a look: the estimate the next view is fused at (the grasp was not touched).
     held_after_look: Option<GraspEstimate>,
-    /// The registered estimates' covariances against the truth.
-    calibration: EstimateCalibration,
-    /// Per segmented frame, the fraction of the object's view that showed the robot (truth).
-    robot_point_fractions: Vec<f64>,
+    /// The registered estimates and the views, checked against the truth.
+    checks: outcome::TruthChecks,
 }
 
 /// What one observation left the loop with.
@@ -143,12 +140,7 @@ impl Session<'_> {
     fn outcome(&self, verdict: Verdict, seed: u64) -> SessionOutcome {
         let truth = self.truth.map(|t| self.task.grasp_of(&t.object_in_fingertip()));
         let estimate = self.last.as_ref().map(|e| e.grasp.grasp);
-        let counts = outcome::Counts {
-            pushes: self.pushes,
-            plans: self.plans,
-            calibration: self.calibration,
-            robot_point_fractions: self.robot_point_fractions.clone(),
-        };
+        let counts = outcome::Counts { pushes: self.pushes, plans: self.plans, checks: self.checks.clone() };
         outcome::session_outcome(self.task, truth, estimate, counts, verdict, seed)
     }
 
@@ -301,10 +293,14 @@ impl Session<'_> {
                 Some(held) => self.estimator.observe_held(&frame, &view, held)?,
                 None => self.estimator.observe(&frame, &view, expected, guesses)?,
             };
-            self.count_robot_points(&frame);
+            if let (Some(truth), Some(view)) = (self.truth, self.estimator.last_view()) {
+                self.checks.view(truth, view, &frame);
+            }
             match observation {
                 Observation::Estimated(estimate) => {
-                    self.check_calibration(&estimate);
+                    if let Some(truth) = self.truth {
+                        self.checks.estimate(self.config, self.task, truth, &estimate);
+                    }
                     self.held_after_look = None;
                     self.planning.observed(&mut self.estimator)?;
                     if let Some(model) = self.estimator.model_cloud() {
@@ -328,21 +324,6 @@ impl Session<'_> {
             }
         }
         Ok(Seen::Stop(Verdict::PerceptionFailed))
-    }
-
-    /// Counts a registered estimate against the simulator's truth of its frame.
-    fn check_calibration(&mut self, estimate: &Estimate) {
-        let (Some(truth), Some(_)) = (self.truth, &estimate.registration) else { return };
-        let truth = self.task.grasp_of(&truth.object_in_fingertip());
-        outcome::count_calibration(&mut self.calibration, self.config, &estimate.grasp, &truth);
-    }
-
-    /// Counts the robot's points left in the last frame's object view, against the truth.
-    fn count_robot_points(&mut self, frame: &DepthFrame) {
-        let (Some(truth), Some(view)) = (self.truth, self.estimator.last_view()) else { return };
-        if let Some(robot) = truth.robot_points(view.points(), frame) {
-            self.robot_point_fractions.push(robot as f64 / view.len().max(1) as f64);
-        }
     }
 
     fn check_interrupted(&self) -> Result<()> {
