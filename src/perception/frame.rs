@@ -3,6 +3,7 @@
 
 use crate::geometry::Pose;
 use crate::{Error, Result};
+use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 
 /// Pinhole camera intrinsics of a depth image.
@@ -25,6 +26,12 @@ pub struct CameraIntrinsics {
 }
 
 impl CameraIntrinsics {
+    /// Where the camera-frame point `p` (in front of the camera) falls in the image: column and
+    /// row in pixels, pixel centres at integers (as [`super::back_project`] reads them).
+    pub fn project(&self, p: &Point3<f64>) -> [f64; 2] {
+        [self.fx * p.x / p.z + self.cx, self.fy * p.y / p.z + self.cy]
+    }
+
     /// The Kinect v2 depth camera of the paper's experiments: 512×424, f ≈ 365 px, millimetres.
     pub fn kinect_v2() -> Self {
         Self { width: 512, height: 424, fx: 365.0, fy: 365.0, cx: 256.0, cy: 212.0, depth_scale: 0.001 }

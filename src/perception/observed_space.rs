@@ -85,8 +85,7 @@ impl SpaceView {
             return false;
         }
         let k = &self.intrinsics;
-        let u = (k.fx * q.x / q.z + k.cx).floor();
-        let v = (k.fy * q.y / q.z + k.cy).floor();
+        let [u, v] = k.project(&q).map(f64::floor);
         if !(u >= 0.0 && v >= 0.0 && u < k.width as f64 && v < k.height as f64) {
             return false;
         }

@@ -27,7 +27,7 @@ impl PixelRect {
     pub(crate) fn covering<'a>(points: impl IntoIterator<Item = &'a Point3<f64>>, k: &CameraIntrinsics) -> Option<Self> {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in points {
-            let pixel = [k.fx * p.x / p.z + k.cx, k.fy * p.y / p.z + k.cy];
+            let pixel = k.project(p);
             for axis in 0..2 {
                 lo[axis] = lo[axis].min(pixel[axis]);
                 hi[axis] = hi[axis].max(pixel[axis]);
@@ -87,7 +87,10 @@ pub(crate) fn clip_near(corners: &[Point3<f64>; 3]) -> [Option<[Point3<f64>; 3]>
 /// Calls `visit(col, row, depth)` for every pixel centre within `rect` that the triangle (camera
 /// frame, in front of the near plane) covers; a centre on an edge belongs to both triangles.
 pub(crate) fn rasterise(corners: &[Point3<f64>; 3], k: &CameraIntrinsics, rect: &PixelRect, mut visit: impl FnMut(usize, usize, f64)) {
-    let project = |p: &Point3<f64>| (k.fx * p.x / p.z + k.cx, k.fy * p.y / p.z + k.cy, 1.0 / p.z);
+    let project = |p: &Point3<f64>| {
+        let [x, y] = k.project(p);
+        (x, y, 1.0 / p.z)
+    };
     let [(x0, y0, w0), (x1, y1, w1), (x2, y2, w2)] = corners.map(|c| project(&c));
     let area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
     if area.abs() < 1e-12 || ![x0, y0, x1, y1, x2, y2].iter().all(|v| v.is_finite()) {

@@ -112,7 +112,7 @@ impl GroundTruth for SimTruth {
         let world_in_camera = frame.camera_in_world.inverse();
         let label_at = |p: &Point3<f64>| {
             let c = world_in_camera * p;
-            let (col, row) = ((k.fx * c.x / c.z + k.cx).round(), (k.fy * c.y / c.z + k.cy).round());
+            let [col, row] = k.project(&c).map(f64::round);
             let inside = c.z > 0.0 && (0.0..f64::from(k.width)).contains(&col) && (0.0..f64::from(k.height)).contains(&row);
             inside.then(|| labels.get(row as usize * k.width as usize + col as usize)).flatten()
         };

@@ -334,7 +334,7 @@ impl DepthCamera {
         }
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for corner in aabb.vertices() {
-            let pixel = [k.fx * corner.x / corner.z + k.cx, k.fy * corner.y / corner.z + k.cy];
+            let pixel = k.project(&corner);
             for axis in 0..2 {
                 lo[axis] = lo[axis].min(pixel[axis]);
                 hi[axis] = hi[axis].max(pixel[axis]);
