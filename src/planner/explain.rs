@@ -27,7 +27,8 @@ pub enum Rule {
     NoBorder,
     /// In a partial view with observed free space: the ray from the contact runs from the
     /// observed surface into unknown space (an occlusion edge, the image border, the space the
-    /// fingers hide) before any observed free space, so the object's border there is not known.
+    /// fingers hide) before any observed free space, or through unknown space alone into observed
+    /// free space, so the object's border there is not known.
     BorderUnobserved,
     /// The pusher cannot come to the push point without touching the object first.
     ApproachBlocked,

@@ -281,7 +281,8 @@ impl<'a> Slice<'a> {
     /// the occluded region under a fingertip, are skipped). With an observed space the ray leaves
     /// the object only into observed free space, within [`EDGE_GAP`] of the last observed
     /// footprint sample: unknown space in between is crossed (the region the fingers hide), and a
-    /// ray that ends in unknown space has no known border ([`Rule::BorderUnobserved`]).
+    /// ray that ends in unknown space, or reaches observed free space through unknown space
+    /// alone, has no known border ([`Rule::BorderUnobserved`]).
     pub fn footprint_exit(&self, from: &Vector2<f64>, direction: &Vector2<f64>) -> Result<Vector2<f64>, Rule> {
         let step = self.cell_size() * 0.5;
         let grid = self.index.grid();
@@ -305,6 +306,7 @@ impl<'a> Slice<'a> {
 
     fn observed_exit(&self, from: &Vector2<f64>, direction: &Vector2<f64>, step: f64, max_steps: usize) -> Result<Vector2<f64>, Rule> {
         let mut last_seen: Option<Vector2<f64>> = None;
+        let mut crossed_unknown = false;
         for s in 0..max_steps {
             let p = from + direction * (s as f64 * step);
             if self.cell_of(&p).is_some_and(|c| self.index.in_footprint(c)) {
@@ -313,8 +315,13 @@ impl<'a> Slice<'a> {
                 return match last_seen {
                     Some(seen) if (p - seen).norm() <= EDGE_GAP + step => Ok(seen),
                     Some(_) => Err(Rule::BorderUnobserved),
+                    // The ray left the object somewhere in the unknown space it crossed (the
+                    // region the fingers hide around the contact).
+                    None if crossed_unknown => Err(Rule::BorderUnobserved),
                     None => Err(Rule::NoBorder),
                 };
+            } else {
+                crossed_unknown = true;
             }
         }
         Err(Rule::BorderUnobserved)

@@ -14,22 +14,32 @@ use std::sync::Arc;
 /// Where the view ends: the plate (x from −0.1 to 0.1) is seen only for x < this.
 const VIEW_EDGE: f64 = 0.03;
 
-/// The square the grasping finger hides around the contact (x, y bounds).
-const HIDDEN: ([f64; 2], [f64; 2]) = ([-0.07, -0.03], [-0.012, 0.012]);
+/// A square (x, y bounds) the grasping finger hides around the contact.
+type Square = ([f64; 2], [f64; 2]);
 
-fn hidden(p: &Point3<f64>) -> bool {
-    (HIDDEN.0[0]..=HIDDEN.0[1]).contains(&p.x) && (HIDDEN.1[0]..=HIDDEN.1[1]).contains(&p.y)
+/// The square a finger narrower than the plate hides.
+const HIDDEN: Square = ([-0.07, -0.03], [-0.012, 0.012]);
+
+/// The square a finger wider than the plate (80 mm) hides: the plate's whole width.
+const WIDE_HIDDEN: Square = ([-0.07, -0.03], [-0.05, 0.05]);
+
+fn inside(square: &Square, p: &Point3<f64>) -> bool {
+    (square.0[0]..=square.0[1]).contains(&p.x) && (square.1[0]..=square.1[1]).contains(&p.y)
 }
 
 /// A 200 × 80 × 10 mm plate seen from above: its top face and sides for x < [`VIEW_EDGE`], less
 /// what the finger at (−0.05, 0) hides.
 fn partial_plate() -> PointCloud {
+    plate_seen_around(&HIDDEN)
+}
+
+fn plate_seen_around(hidden: &Square) -> PointCloud {
     let full = prisms_cloud(&[(vec![[-0.1, -0.04], [0.1, -0.04], [0.1, 0.04], [-0.1, 0.04]], 0.0, 0.01)]);
     let points_normals: Vec<_> = full
         .points()
         .iter()
         .zip(full.normals().unwrap())
-        .filter(|(p, n)| p.x < VIEW_EDGE && n.z > -0.5 && !hidden(p))
+        .filter(|(p, n)| p.x < VIEW_EDGE && n.z > -0.5 && !inside(hidden, p))
         .map(|(p, n)| (*p, *n))
         .collect();
     let (points, normals) = points_normals.into_iter().unzip();
@@ -37,14 +47,14 @@ fn partial_plate() -> PointCloud {
 }
 
 /// What the camera saw: everything outside the plate is free for x < [`VIEW_EDGE`]; beyond it
-/// nothing was seen, nor under the finger.
+/// nothing was seen, nor under the finger (its square).
 #[derive(Debug)]
-struct SeenSpace;
+struct SeenSpace(Square);
 
 impl ObservedSpace for SeenSpace {
     fn is_free(&self, p: &Point3<f64>) -> bool {
         let in_plate = p.x.abs() <= 0.101 && p.y.abs() <= 0.041 && (-0.001..=0.011).contains(&p.z);
-        p.x < VIEW_EDGE && !in_plate && !hidden(p)
+        p.x < VIEW_EDGE && !in_plate && !inside(&self.0, p)
     }
 }
 
@@ -55,7 +65,7 @@ fn grasp() -> ObjectGrasp {
 fn planner(observed: bool) -> Planner {
     let mut planner = Planner::new(partial_plate(), Coverage::Partial, PlannerConfig::default()).unwrap();
     if observed {
-        planner.observe_space(Arc::new(SeenSpace));
+        planner.observe_space(Arc::new(SeenSpace(HIDDEN)));
     }
     planner
 }
@@ -119,4 +129,25 @@ fn a_slide_across_the_hidden_square_plans_and_one_towards_the_unseen_part_says_w
     let outcome = seeing.plan(&slide(0.06));
     let Err(Error::Infeasible(Infeasible::NoPlan(explanation))) = outcome else { panic!("{outcome:?}") };
     assert!(explanation.search_counts.get(Rule::BorderUnobserved) > 0, "{}", explanation.summary());
+}
+
+#[test]
+fn a_ray_from_under_the_finger_straight_into_free_space_has_an_unobserved_border() {
+    // The finger hides the plate's whole width around the contact: across the plate, the ray
+    // runs from the hidden square straight into space seen free. The plate's side is somewhere
+    // in the hidden square, not "no border".
+    let mut seeing = Planner::new(plate_seen_around(&WIDE_HIDDEN), Coverage::Partial, PlannerConfig::default()).unwrap();
+    seeing.observe_space(Arc::new(SeenSpace(WIDE_HIDDEN)));
+    let g = grasp();
+    let context = seeing.context(&g.contact, &g.closing_axis).unwrap();
+    let start = PlanarGrasp::new(Vector2::zeros(), g.angle);
+    for across in [Vector3::y(), -Vector3::y()] {
+        let d = context.plane().project_direction(&across);
+        let refused = context.translation_push(&start, &d).expect_err("the side under the finger was never seen");
+        assert_eq!(refused.rule, Rule::BorderUnobserved, "along {across:?}");
+    }
+    // Along the plate the end face beyond the hidden square is seen, with free space beyond it.
+    let d = context.plane().project_direction(&-Vector3::x());
+    let end = context.translation_push(&start, &d).expect("the seen end face is a push point");
+    assert!((end.point_object.x + 0.1).abs() < 0.005, "{}", end.point_object);
 }
