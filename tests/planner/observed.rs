@@ -27,12 +27,13 @@ fn inside(square: &Square, p: &Point3<f64>) -> bool {
     (square.0[0]..=square.0[1]).contains(&p.x) && (square.1[0]..=square.1[1]).contains(&p.y)
 }
 
-/// A 200 × 80 × 10 mm plate seen from above: its top face and sides for x < [`VIEW_EDGE`], less
-/// what the finger at (−0.05, 0) hides.
+/// The plate as the camera saw it around the narrower finger ([`plate_seen_around`]).
 fn partial_plate() -> PointCloud {
     plate_seen_around(&HIDDEN)
 }
 
+/// A 200 × 80 × 10 mm plate seen from above: its top face and sides for x < [`VIEW_EDGE`], less
+/// the square `hidden` that the finger at (−0.05, 0) hides.
 fn plate_seen_around(hidden: &Square) -> PointCloud {
     let full = prisms_cloud(&[(vec![[-0.1, -0.04], [0.1, -0.04], [0.1, 0.04], [-0.1, 0.04]], 0.0, 0.01)]);
     let points_normals: Vec<_> = full
