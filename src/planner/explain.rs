@@ -200,6 +200,11 @@ pub struct Explanation {
     pub exhausted: bool,
     /// Rejections of every motion the graph search evaluated, by rule.
     pub search_counts: RuleCounts,
+    /// The graph search's plan to `at`, when `at` is at least one lattice step nearer the goal
+    /// than the start: feasible pushes towards a goal out of reach. On a partial view the loop
+    /// may take them to see more of the object (section VI: "the object information is
+    /// increased at the same time as the object is manipulated"), then plan again.
+    pub progress: Option<super::Plan>,
 }
 
 impl Explanation {
@@ -259,6 +264,7 @@ impl Explanation {
             "nodes_expanded": self.nodes_expanded,
             "exhausted": self.exhausted,
             "search_rule_counts": self.search_counts.to_json(),
+            "progress_pushes": self.progress.as_ref().map(|plan| plan.pushes.len()),
         })
     }
 }

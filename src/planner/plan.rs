@@ -6,8 +6,8 @@ use super::context::PlanningContext;
 use super::explain::{Explanation, SearchKind};
 use super::index::{IndexSettings, SliceIndex};
 use super::spacing;
-use super::path::greedy_path;
-use super::search::lattice_search;
+use super::path::{greedy_path, GreedyFailure};
+use super::search::{lattice_search, SearchResult};
 use super::slice::{goal_visibility, GoalVisibility, Slice};
 use super::observed::ObservedSpace;
 use super::{merge, Coverage, GoalContact, Plan, PlanRequest, PlanTask, PlannerConfig, Sequences};
@@ -218,12 +218,12 @@ impl Planner {
             Err(failure) => failure,
         };
         if config.max_graph_expansions == 0 {
-            return Err(no_plan(&context, SearchKind::Greedy, greedy.at, &goal, greedy.detail, 0, false));
+            return Err(no_plan(&context, &initial, &goal, greedy, None));
         }
         let found = lattice_search(&context, &initial, &goal, &tolerance, config.max_graph_expansions);
         match found.plan {
             Some(sequences) => Ok(plan_of(plane, initial, goal, sequences, SearchKind::Graph)),
-            None => Err(no_plan(&context, SearchKind::Graph, found.closest, &goal, greedy.detail, found.expanded, found.exhausted)),
+            None => Err(no_plan(&context, &initial, &goal, greedy, Some(found))),
         }
     }
 }
@@ -259,23 +259,25 @@ fn plan_of(plane: SlidingPlane, initial: PlanarGrasp, goal: PlanarGrasp, sequenc
     }
 }
 
-fn no_plan(
-    context: &PlanningContext<'_>,
-    search: SearchKind,
-    at: PlanarGrasp,
-    goal: &PlanarGrasp,
-    greedy_detail: String,
-    nodes_expanded: usize,
-    exhausted: bool,
-) -> Error {
+/// The explanation of a failed plan from `initial` to `goal`: where the greedy got stuck, and,
+/// when the lattice search ran after it, where that search ended and its plan towards the goal.
+fn no_plan(context: &PlanningContext<'_>, initial: &PlanarGrasp, goal: &PlanarGrasp, greedy: GreedyFailure, found: Option<SearchResult>) -> Error {
+    let (search, at, nodes_expanded, exhausted, progress) = match found {
+        None => (SearchKind::Greedy, greedy.at, 0, false, None),
+        Some(found) => {
+            let progress = found.closest_path.map(|sequences| plan_of(context.plane, *initial, *goal, sequences, SearchKind::Graph));
+            (SearchKind::Graph, found.closest, found.expanded, found.exhausted, progress)
+        }
+    };
     let explanation = Explanation {
         search,
         at,
         candidates: context.rejections_at(&at, goal),
-        greedy_detail,
+        greedy_detail: greedy.detail,
         nodes_expanded,
         exhausted,
         search_counts: context.tally.borrow().clone(),
+        progress,
     };
     Infeasible::NoPlan(Box::new(explanation)).into()
 }

@@ -47,6 +47,9 @@ pub(super) struct SearchResult {
     pub exhausted: bool,
     /// The expanded configuration closest to the goal.
     pub closest: PlanarGrasp,
+    /// When no plan was found: the sequences that reach `closest`, when it is at least one
+    /// lattice step nearer the goal than the start ([`Search::progress_step`]).
+    pub closest_path: Option<Sequences>,
 }
 
 /// Lexicographic cost: pushes, then translation length, then turned angle.
@@ -154,6 +157,7 @@ impl Ord for Queued {
 
 struct Search<'c, 'a> {
     context: &'c PlanningContext<'a>,
+    start: PlanarGrasp,
     goal: PlanarGrasp,
     tolerance: Tolerance,
     nodes: Vec<Node>,
@@ -174,6 +178,7 @@ pub(super) fn lattice_search(
 ) -> SearchResult {
     let mut search = Search {
         context,
+        start: *initial,
         goal: *goal,
         tolerance: *tolerance,
         nodes: Vec::new(),
@@ -186,7 +191,8 @@ pub(super) fn lattice_search(
     let start = Node::new(*initial, angle, Cost { pushes: 0, length: 0.0, turn: 0.0 }, None, None);
     search.push_arrival(start, None);
     let mut expanded = 0;
-    let mut closest = (f64::INFINITY, *initial);
+    // The distance to the goal of the closest expanded configuration, and its node.
+    let mut closest = (f64::INFINITY, 0);
     while let Some(Queued { entry, .. }) = search.queue.pop() {
         match entry {
             Entry::Arrival(node, walk) => {
@@ -200,19 +206,20 @@ pub(super) fn lattice_search(
                     }
                 }
                 if expanded >= budget {
-                    return SearchResult { plan: None, expanded, exhausted: false, closest: closest.1 };
+                    return search.failed(closest.1, expanded, false);
                 }
                 expanded += 1;
                 let distance = search.distance_to_goal(&node.grasp);
-                if distance < closest.0 {
-                    closest = (distance, node.grasp);
-                }
                 let reached = search.tolerance.reached(&node.grasp, &search.goal);
                 let index = search.nodes.len();
+                if distance < closest.0 {
+                    closest = (distance, index);
+                }
                 search.closed.insert(key, index);
                 search.nodes.push(node);
                 if reached {
-                    return SearchResult { plan: Some(search.sequences(index)), expanded, exhausted: false, closest: closest.1 };
+                    let closest = search.nodes[index].grasp;
+                    return SearchResult { plan: Some(search.sequences(index)), expanded, exhausted: false, closest, closest_path: None };
                 }
                 search.expand(index);
             }
@@ -220,10 +227,29 @@ pub(super) fn lattice_search(
             Entry::Translation { from, direction } => search.take_translation(from, &direction),
         }
     }
-    SearchResult { plan: None, expanded, exhausted: true, closest: closest.1 }
+    search.failed(closest.1, expanded, true)
 }
 
 impl Search<'_, '_> {
+    /// The result of a search that found no plan, `closest` being the node closest to the goal
+    /// (node 0 is the start; there are none when nothing was expanded).
+    fn failed(&self, closest: usize, expanded: usize, exhausted: bool) -> SearchResult {
+        let Some(node) = self.nodes.get(closest) else {
+            return SearchResult { plan: None, expanded, exhausted, closest: self.start, closest_path: None };
+        };
+        let nearer = self.distance_to_goal(&self.start) - self.distance_to_goal(&node.grasp);
+        let closest_path = (nearer >= self.progress_step()).then(|| self.sequences(closest));
+        SearchResult { plan: None, expanded, exhausted, closest: node.grasp, closest_path }
+    }
+
+    /// The least progress towards the goal worth pushing for when the goal is out of reach: one
+    /// step of the lattice, t_Δ or a turn of r_Δ (weighted by the finger's length, as
+    /// [`Search::distance_to_goal`] weighs angles).
+    fn progress_step(&self) -> f64 {
+        let config = &self.context.config;
+        config.t_delta.min(config.r_delta * config.finger_length)
+    }
+
     /// The lattice index of `angle` (α_d + k r_Δ), if it is on the lattice.
     fn angle_key_of(&self, angle: f64) -> Option<i32> {
         let k = (wrap_angle(angle - self.goal.angle) / self.context.config.r_delta).round() as i32;

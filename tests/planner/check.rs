@@ -6,6 +6,13 @@ use inhand::planner::{Plan, PlannerConfig, PlanningContext, PushMotion};
 
 /// Asserts that every push of `plan` passes the rules and that the plan ends reached.
 pub(crate) fn assert_obeys_rules(context: &PlanningContext<'_>, plan: &Plan, config: &PlannerConfig, tolerance: &Tolerance) {
+    let grasp = assert_pushes_obey_rules(context, plan, config);
+    assert!(tolerance.reached(&grasp, &plan.goal), "the plan ends reached: {grasp:?} against {:?}", plan.goal);
+}
+
+/// Asserts that every push of `plan` passes the rules, one after the other, and ends at the
+/// plan's final grasp; returns it.
+pub(crate) fn assert_pushes_obey_rules(context: &PlanningContext<'_>, plan: &Plan, config: &PlannerConfig) -> PlanarGrasp {
     let finger = inhand::planner::finger::FingerModel { length: config.finger_length, width: config.finger_width };
     let mut grasp = plan.initial;
     for (i, push) in plan.pushes.iter().enumerate() {
@@ -36,5 +43,6 @@ pub(crate) fn assert_obeys_rules(context: &PlanningContext<'_>, plan: &Plan, con
         }
     }
     assert!((grasp.contact - plan.final_grasp.contact).norm() < 1e-9);
-    assert!(tolerance.reached(&grasp, &plan.goal), "the plan ends reached: {grasp:?} against {:?}", plan.goal);
+    assert!(inhand::geometry::wrap_angle(grasp.angle - plan.final_grasp.angle).abs() < 1e-9);
+    grasp
 }

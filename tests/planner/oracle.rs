@@ -104,6 +104,7 @@ fn the_lattice_search_and_the_oracle_agree_on_feasibility() {
         ((0.03, 0.03, 2.0), (-0.03, -0.03, 2.0)),
     ];
     let mut verdicts = [0usize; 2];
+    let mut progressed = 0;
     for boxes in &slices {
         let cloud = boxes_cloud(boxes);
         for &((x0, y0, a0), (xd, yd, ad)) in &tasks {
@@ -126,6 +127,18 @@ fn the_lattice_search_and_the_oracle_agree_on_feasibility() {
                     assert!(explanation.exhausted, "{}", explanation.summary());
                     assert!(explanation.candidate_counts().total() > 0, "a no plan without a rejection: {}", explanation.summary());
                     assert!(!oracle, "the oracle reaches what the search calls infeasible: {boxes:?} {x0} {y0} → {xd} {yd}");
+                    // The pushes towards the goal obey the rules and end where the search did,
+                    // a lattice step nearer the goal than the start.
+                    if let Some(progress) = &explanation.progress {
+                        let end = check::assert_pushes_obey_rules(&context, progress, &config);
+                        assert!((end.contact - explanation.at.contact).norm() < 1e-9 && (end.angle - explanation.at.angle).abs() < 1e-9);
+                        let distance = |g: &PlanarGrasp| {
+                            (g.contact - goal_grasp.contact).norm() + wrap_angle(g.angle - goal_grasp.angle).abs() * config.finger_length
+                        };
+                        let step = config.t_delta.min(config.r_delta * config.finger_length);
+                        assert!(distance(&start) - distance(&end) >= step - 1e-12, "{:?} is not nearer the goal than {start:?}", end);
+                    }
+                    progressed += usize::from(explanation.progress.is_some());
                 }
                 Err(e) => panic!("{e}"),
             }
@@ -134,4 +147,6 @@ fn the_lattice_search_and_the_oracle_agree_on_feasibility() {
     }
     // The cases are not all of one kind.
     assert!(verdicts[0] > 0 && verdicts[1] > 0, "feasible and infeasible cases both occur: {verdicts:?}");
+    // Some infeasible tasks allow progress towards the goal, and some do not.
+    assert!(progressed > 0 && progressed < verdicts[0], "{progressed} of {} infeasible tasks with progress", verdicts[0]);
 }
