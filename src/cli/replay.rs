@@ -34,7 +34,13 @@ pub(super) fn run(args: &ReplayArgs) -> Result<i32> {
         let steps: Vec<_> = report
             .steps
             .iter()
-            .map(|s| json!({"step": s.step, "contact": s.contact, "angle": s.angle, "pushes_planned": s.pushes_planned}))
+            .map(|s| json!({
+                    "step": s.step,
+                    "contact": s.contact,
+                    "angle": s.angle,
+                    "pushes_planned": s.pushes_planned,
+                    "plan_matches": s.plan_matches,
+                }))
             .collect();
         format!(
             "{}\n",
