@@ -20,6 +20,9 @@ use nalgebra::{Point3, Vector2};
 pub(super) struct Refused {
     pub(super) verdict: Verdict,
     pub(super) why: String,
+    /// For a `no_plan`, the lattice search's feasible pushes towards the goal, when they bring
+    /// the grasp at least one lattice step nearer ([`crate::planner::Explanation::progress`]).
+    pub(super) progress: Option<Plan>,
 }
 
 impl Refused {
@@ -73,10 +76,14 @@ pub(super) fn replan(
             }
         }
     }
-    let refused = |verdict, why: String| Ok(Err(Refused { verdict, why }));
+    let refused = |verdict, why: String| Ok(Err(Refused { verdict, why, progress: None }));
     match planned {
         Ok(plan) => Ok(Ok(plan)),
         Err(Error::Infeasible(Infeasible::RegraspNeeded)) => refused(Verdict::RegraspNeeded, Infeasible::RegraspNeeded.to_string()),
+        Err(Error::Infeasible(Infeasible::NoPlan(explanation))) => {
+            let why = explanation.summary();
+            Ok(Err(Refused { verdict: Verdict::NoPlan, why, progress: explanation.progress }))
+        }
         Err(Error::Infeasible(infeasible)) => refused(Verdict::NoPlan, infeasible.to_string()),
         // A grasp estimate far from the model is the perception's problem, not the user's.
         Err(Error::InvalidGrasp(why)) => refused(Verdict::ObjectLost, why),
@@ -97,6 +104,16 @@ pub fn plans_from(arms: &dyn crate::control::DualArm, robot: &RobotConfig, task:
     let tolerance = uncertain_tolerance(&SessionConfig::default(), task, 0.0, 0.0);
     Ok(replan(task, planner, &task.initial_object_in_fingertip, tolerance, &state)?.is_ok())
 }
+
+/// The decision of a push towards a goal that no plan on the fused model reaches yet (`why`:
+/// the planner's explanation).
+pub(super) fn progress_decision(why: &str) -> String {
+    format!("{PROGRESS_DECISION} no plan reaches it on what has been seen ({why})")
+}
+
+/// How the decision of a push towards the goal starts ([`progress_decision`]; replay keys on it:
+/// the step's plan is the explanation's progress plan).
+pub(super) const PROGRESS_DECISION: &str = "push towards the goal:";
 
 /// The decision of a `no_plan` after the pushing arm reached none of the `tried` push points
 /// planned one after the other (each re-plan avoiding the ones before).

@@ -19,7 +19,11 @@
 //! 4. **stop** when the reached test passes with the uncertainty taken off the tolerances (so a
 //!    stop means the true grasp is there), or at `max_pushes`;
 //! 5. **re-plan** from the estimate with the session's planner (kept between cycles: its index is
-//!    built once, and updated as views are fused); a regrasp verdict stops;
+//!    built once, and updated as views are fused); a regrasp verdict stops. On the fused model,
+//!    a `no_plan` first turns the object to show the camera another side (up to
+//!    `max_view_turns`), then takes the lattice search's feasible pushes towards the goal, when
+//!    they bring the grasp a lattice step nearer: the fingers move off what they hid, and the
+//!    next views show more (section VI);
 //! 6. **push**: the first push of the new plan through the push primitive (IV-B, ECTS eq. 5).
 //!    The planner only admits pushes the pushing arm reaches ([`ArmReach`]: IK chained through
 //!    the poses of a first push's motion sequence); a push the primitive still finds unreachable, or

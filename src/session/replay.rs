@@ -100,7 +100,12 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
                 let avoid: Vec<Point3<f64>> = record.avoided.iter().map(|p| Point3::from(*p)).collect();
                 let arms = decide::ArmState { model: &model, robot, joints, fingers, avoid: &avoid };
                 let tolerance = decide::stop_tolerance(&config, &task, &estimate.grasp);
-                if let Ok(plan) = decide::replan(&task, planning.planner()?, &object_in_fingertip, tolerance, &arms)? {
+                let replanned = match decide::replan(&task, planning.planner()?, &object_in_fingertip, tolerance, &arms)? {
+                    Ok(plan) => Some(plan),
+                    Err(refused) if record.decision.starts_with(decide::PROGRESS_DECISION) => refused.progress,
+                    Err(_) => None,
+                };
+                if let Some(plan) = replanned {
                     replayed.pushes_planned = plan.pushes.len();
                     replayed.plan_matches = plan.pushes.len() == recorded_plan.pushes.len();
                     if record.push.as_ref().is_some_and(|p| p.executed) && !plan.pushes.is_empty() {

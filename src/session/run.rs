@@ -168,11 +168,16 @@ impl Session<'_> {
             // Push points that did not work stay avoided; unreachable ones for this estimate.
             let mut avoid: Vec<Point3<f64>> = self.push_effects.failed().to_vec();
             let failed = avoid.len();
-            let (plan, push_record) = loop {
-                let plan = match self.plan(&object_in_fingertip, &estimate.grasp, &avoid)? {
-                    Ok(plan) => plan,
+            let (plan, push_record, decision) = loop {
+                let (plan, decision) = match self.plan(&object_in_fingertip, &estimate.grasp, &avoid)? {
+                    Ok(plan) => (plan, "push".to_string()),
                     Err(refused) if refused.verdict == Verdict::NoPlan && self.look_from_another_view(&estimate, &refused.why)? => {
                         continue 'cycle;
+                    }
+                    // Every view looked from: push as far towards the goal as what has been seen
+                    // allows, which shows the camera more (the fingers uncover what they hid).
+                    Err(decide::Refused { progress: Some(progress), why, .. }) if self.perceived() => {
+                        (progress, decide::progress_decision(&why))
                     }
                     Err(refused) => {
                         self.record(Some(&estimate), None, None, &refused.decision())?;
@@ -186,7 +191,7 @@ impl Session<'_> {
                 };
                 let record = self.execute(&plan, 0, &first, &object_in_fingertip)?;
                 if record.executed || avoid.len() - failed >= self.config.max_unreachable {
-                    break (plan, record);
+                    break (plan, record, decision);
                 }
                 // Unreachable: re-plan without that push point (the next candidate).
                 avoid.push(first.point.point_object);
@@ -200,7 +205,7 @@ impl Session<'_> {
                 // A push that touched nothing is counted as a miss instead (`max_missed_pushes`).
                 self.push_effects.executed(&plan.plane, &decide::closed_loop_step(self.config, &plan.pushes[0]), &estimate.grasp);
             }
-            self.record_with_avoided(Some(&estimate), Some(&plan), Some(push_record), "push", &avoid)?;
+            self.record_with_avoided(Some(&estimate), Some(&plan), Some(push_record), &decision, &avoid)?;
             if self.missed_in_a_row >= self.config.max_missed_pushes {
                 let why = format!("{} in {} pushes in a row", decide::MISSED_CONTACTS, self.missed_in_a_row);
                 self.record(None, None, None, &why)?;
@@ -353,7 +358,7 @@ impl Session<'_> {
     /// step and the arms' motion recorded; `false` when no view is left.
     fn look_from_another_view(&mut self, estimate: &Estimate, why: &str) -> Result<bool> {
         let budget = self.config.max_view_turns.min(decide::VIEW_TURNS.len());
-        if !matches!(self.config.planning_model, super::PlanningModel::Perceived) || self.view_turns >= budget {
+        if !self.perceived() || self.view_turns >= budget {
             return Ok(false);
         }
         // The schedule is relative to where the object was when planning stalled.
@@ -373,6 +378,11 @@ impl Session<'_> {
         self.held_after_look = Some(estimate.grasp);
         self.robot_view()?;
         Ok(true)
+    }
+
+    /// Whether the loop plans on the fused model (what the camera has seen).
+    fn perceived(&self) -> bool {
+        matches!(self.config.planning_model, super::PlanningModel::Perceived)
     }
 
     /// The arms, recording their state as they move from the session's clock on.

@@ -111,3 +111,60 @@ angle = -2.864489883659724
         assert!(decision.contains("candidates rejected (") && decision.contains("no_border"), "{decision}");
     }
 }
+
+/// A turn and slide of the glue bottle (a task `inhand eval` draws) that no view makes plannable
+/// from the start: after the looks, the loop pushes as far towards the goal as what it has seen
+/// allows, sees more, plans again and reaches it; replay re-derives every step.
+#[test]
+fn a_push_towards_an_unplannable_goal_uncovers_a_plan_and_replays_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("glue_bottle_progress.toml");
+    std::fs::write(
+        &scenario,
+        r#"name = "glue_bottle_progress"
+[object]
+shape = "glue_bottle"
+[grasp]
+contact = [-0.014984358496686346, -0.002443193211084445, 0.02183986465661883]
+closing_axis = [0.0, 0.0, -1.0]
+angle = -0.08438023536178063
+[goal]
+offset = [0.03276382701571664, 0.0029705177236127624]
+angle = 0.9098503866649397
+[sim]
+slip = 0.15
+rotation_slip = 0.15
+"#,
+    )
+    .unwrap();
+    let (mcap, rrd) = (dir.path().join("session.mcap"), dir.path().join("session.rrd"));
+    let (code, stdout, stderr) = inhand(&[
+        "run", "--scenario", scenario.to_str().unwrap(), "--seed", "0", "--mcap", mcap.to_str().unwrap(), "--rrd",
+        rrd.to_str().unwrap(), "--json",
+    ]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert_eq!(json(&stdout)["verdict"], "reached", "{stdout}");
+    let recording = inhand::record::read_recording(&mcap).unwrap();
+    let decisions: Vec<&str> = recording.steps.iter().map(|s| s.decision.as_str()).collect();
+    let progress = decisions.iter().position(|d| d.starts_with("push towards the goal:")).unwrap_or_else(|| panic!("{decisions:?}"));
+    // Every look came first, and the push towards the goal says why no plan reached it.
+    assert_eq!(decisions[..progress].iter().filter(|d| d.starts_with("look:")).count(), 3, "{decisions:?}");
+    assert!(decisions[progress].contains("candidates rejected ("), "{}", decisions[progress]);
+    let step = &recording.steps[progress];
+    assert!(step.plan.as_ref().is_some_and(|p| !p.pushes.is_empty()), "the step carries its pushes");
+    assert!(step.push.as_ref().is_some_and(|p| p.executed), "the push towards the goal was executed");
+    // After it, a plan to the goal: a plain push follows.
+    assert!(decisions[progress + 1..].contains(&"push"), "{decisions:?}");
+
+    for file in [&mcap, &rrd] {
+        let (code, stdout, stderr) = inhand(&["replay", file.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 0, "{stderr}");
+        let replay = json(&stdout);
+        assert!(replay["max_contact_diff_m"].as_f64().unwrap() <= 1e-5, "{replay}");
+        assert!(replay["max_angle_diff_rad"].as_f64().unwrap() <= 1e-5, "{replay}");
+        let steps = replay["steps"].as_array().unwrap();
+        let planned = recording.steps.iter().filter(|s| s.plan.is_some()).count();
+        assert_eq!(steps.iter().filter(|s| s["pushes_planned"].as_u64().unwrap() > 0).count(), planned, "{replay}");
+        assert!(steps.iter().all(|s| s["plan_matches"] == true), "{replay}");
+    }
+}
