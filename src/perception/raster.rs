@@ -103,45 +103,61 @@ pub(crate) fn rasterise(corners: &[Point3<f64>; 3], k: &CameraIntrinsics, rect: 
     if lo_x > hi_x || lo_y > hi_y {
         return;
     }
-    // The barycentric test is linear along a row: per row, only the columns that the edges'
-    // half-planes can admit (widened by a pixel and a tolerance far above rounding) are tested,
-    // with the same test. Thin triangles (a hull's slivers along a link) cover a small part of
-    // their bounding box.
-    let edges = [(y1 - y2, x1 * y2 - x2 * y1, x1 - x2), (y2 - y0, x2 * y0 - x0 * y2, x2 - x0)];
+    // The barycentric coordinates are affine in the pixel's position: b_k · area = a_k x + d_k y
+    // + c_k. Each row visits only the columns the three half-planes admit, widened by a
+    // tolerance far above rounding (their bounds are affine in y too), and tests each with the
+    // same tolerance as the edges' shared centres, without a division but the depth's.
+    let (a0, d0, c0) = (y1 - y2, x2 - x1, x1 * y2 - x2 * y1);
+    let (a1, d1, c1) = (y2 - y0, x0 - x2, x2 * y0 - x0 * y2);
+    let lines = [(a0, d0, c0), (a1, d1, c1), (-a0 - a1, -d0 - d1, area - c0 - c1)];
     let sign = area.signum();
     let scale = [x0, y0, x1, y1, x2, y2].iter().fold(1.0f64, |m, v| m.max(v.abs()));
     let slack = 1e-6 * scale * scale + 1e-9 * area.abs();
+    // sign · (a x + d y + c) ≥ −slack, solved for x as x ≥ (or ≤) p + q y where the edge is not
+    // parallel to the rows.
+    let bounds = lines.map(|(a, d, c)| {
+        let a = sign * a;
+        (a.abs() > 1e-12).then(|| (a > 0.0, -(sign * c + slack) / a, -sign * d / a))
+    });
+    let inverse_area = 1.0 / area;
+    let [(a0, d0, c0), (a1, d1, c1)] = [(a0, d0, c0), (a1, d1, c1)].map(|(a, d, c)| (a * inverse_area, d * inverse_area, c * inverse_area));
     for row in lo_y as usize..=hi_y as usize {
         let y = row as f64;
-        // b_k · area = a_k x + c_k(y); b2 · area = area − the other two.
-        let [(a0, c0), (a1, c1)] = edges.map(|(a, c, d)| (a, c - y * d));
-        let lines = [(a0, c0), (a1, c1), (-a0 - a1, area - c0 - c1)];
         let (mut first, mut last) = (lo_x, hi_x);
-        for (a, c) in lines {
-            // sign · (a x + c) ≥ −slack, solved for x where the edge is not parallel to the row.
-            let (a, c) = (sign * a, sign * c + slack);
-            if a.abs() > 1e-12 {
-                let bound = -c / a;
-                if a > 0.0 {
-                    first = first.max((bound - 1.0).floor());
-                } else {
-                    last = last.min((bound + 1.0).ceil());
-                }
+        for &(lower, p, q) in bounds.iter().flatten() {
+            // Clamped to the row's range first, so the integer rounding below is exact.
+            let bound = (p + q * y).clamp(lo_x - 1.0, hi_x + 1.0);
+            if lower {
+                first = first.max(ceil(bound));
+            } else {
+                last = last.min(floor(bound));
             }
         }
         if first > last {
             continue;
         }
+        let (row0, row1) = (d0 * y + c0, d1 * y + c1);
         for col in first as usize..=last as usize {
             let x = col as f64;
-            let b0 = ((x1 - x) * (y2 - y) - (x2 - x) * (y1 - y)) / area;
-            let b1 = ((x2 - x) * (y0 - y) - (x0 - x) * (y2 - y)) / area;
+            let (b0, b1) = (a0 * x + row0, a1 * x + row1);
             let b2 = 1.0 - b0 - b1;
             if b0 >= -1e-9 && b1 >= -1e-9 && b2 >= -1e-9 {
                 visit(col, row, 1.0 / (b0 * w0 + b1 * w1 + b2 * w2));
             }
         }
     }
+}
+
+/// ⌈v⌉ for |v| < 2⁵², without libm's call (the baseline x86-64 has no rounding instruction).
+fn ceil(v: f64) -> f64 {
+    let t = v as i64 as f64;
+    if t < v { t + 1.0 } else { t }
+}
+
+/// ⌊v⌋ for |v| < 2⁵², as [`ceil`].
+fn floor(v: f64) -> f64 {
+    let t = v as i64 as f64;
+    if t > v { t - 1.0 } else { t }
 }
 
 #[cfg(test)]
