@@ -8,7 +8,7 @@ use crate::control::{DualArmModel, JointVector, RobotConfig};
 use crate::geometry::{Pose, Tolerance};
 use crate::perception::GraspEstimate;
 use super::reach::ArmReach;
-use crate::planner::{Goal, GoalContact, Plan, PlanTask, Planner, Push, PushMotion};
+use crate::planner::{Plan, PlanTask, Planner, Push, PushMotion};
 use crate::record::Verdict;
 use crate::{Error, Infeasible, Result};
 use nalgebra::{Point3, Vector2};
@@ -54,10 +54,10 @@ pub(super) fn replan(
 ) -> Result<std::result::Result<Plan, Refused>> {
     let pusher_side = pusher_side_object(arms.model, arms.robot, &arms.joints, arms.fingers, object_in_fingertip);
     let reach = ArmReach::new(arms.model, arms.robot, &arms.joints, arms.fingers, arms.avoid);
-    let (initial, goal_angle) = task.replan_grasps(object_in_fingertip)?;
+    let (initial, goal) = task.replan_grasps(object_in_fingertip)?;
     let plan_task = PlanTask {
         initial,
-        goal: Goal { contact: GoalContact::Contact(task.goal_contact_object), angle: goal_angle },
+        goal,
         tolerance: Some(tolerance),
         pusher_side,
         admissibility: Some(&reach),
