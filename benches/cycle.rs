@@ -9,7 +9,7 @@ use inhand::control::{Arm, DualArm, DualArmModel};
 use inhand::geometry::Pose;
 use inhand::nalgebra::{Translation3, UnitQuaternion, Vector3};
 use inhand::perception::DepthFrame;
-use inhand::planner::{Coverage, Goal, GoalContact, PlanRequest, in_hand_path};
+use inhand::planner::{Coverage, PlanRequest, in_hand_path};
 use inhand::scenario::Scenario;
 use inhand::session::{DepthSource, GraspEstimator, Observation, RobotView, Task, gripper_bodies, simulated_lab};
 use std::hint::black_box;
@@ -54,12 +54,12 @@ fn cycle(lab: &Looked, mut estimator: GraspEstimator, replan: bool) -> usize {
         return 0;
     }
     let cloud = estimator.model_cloud().expect("a model");
-    let (initial, goal_angle) = lab.task.replan_grasps(&estimate.grasp.object_in_fingertip).expect("grasps");
+    let (initial, goal) = lab.task.replan_grasps(&estimate.grasp.object_in_fingertip).expect("grasps");
     let request = PlanRequest {
         cloud: &cloud,
         coverage: Coverage::Partial,
         initial,
-        goal: Goal { contact: GoalContact::Contact(lab.task.goal_contact_object), angle: goal_angle },
+        goal,
         admissibility: None,
     };
     in_hand_path(&request, &lab.task.planner).map_or(0, |plan| plan.pushes.len())
