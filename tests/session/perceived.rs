@@ -54,6 +54,7 @@ fn a_goal_unplannable_on_the_first_view_is_reached_after_a_look_and_replays_exac
         assert!(replay["max_angle_diff_rad"].as_f64().unwrap() <= 1e-5, "{replay}");
         let planned = recording.steps.iter().filter(|s| s.plan.is_some()).count();
         assert_eq!(steps.iter().filter(|s| s["pushes_planned"].as_u64().unwrap() > 0).count(), planned, "{replay}");
+        assert!(steps.iter().all(|s| s["plan_matches"] == true), "{replay}");
     }
 }
 
