@@ -217,7 +217,8 @@ impl Explanation {
         counts
     }
 
-    /// One line: where the search ended and the rules that rejected the candidates there.
+    /// One line: where the search ended (and how many feasible pushes reach it, when they bring
+    /// the grasp nearer the goal) and the rules that rejected the candidates there.
     pub fn summary(&self) -> String {
         let rules: Vec<String> =
             self.candidate_counts().iter().map(|(rule, count)| format!("{} {count}", rule.name())).collect();
@@ -228,8 +229,12 @@ impl Explanation {
             }
             SearchKind::Graph => format!("graph search stopped at its budget of {} configurations", self.nodes_expanded),
         };
+        let reached_by = match &self.progress {
+            Some(plan) => format!(" (reached by {} feasible push(es) towards the goal)", plan.pushes.len()),
+            None => String::new(),
+        };
         format!(
-            "{search}; closest configuration ({:.4}, {:.4}) m, {:.3} rad: {} candidates rejected ({})",
+            "{search}; closest configuration ({:.4}, {:.4}) m, {:.3} rad{reached_by}: {} candidates rejected ({})",
             self.at.contact.x,
             self.at.contact.y,
             self.at.angle,

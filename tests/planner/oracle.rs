@@ -137,6 +137,8 @@ fn the_lattice_search_and_the_oracle_agree_on_feasibility() {
                         };
                         let step = config.t_delta.min(config.r_delta * config.finger_length);
                         assert!(distance(&start) - distance(&end) >= step - 1e-12, "{:?} is not nearer the goal than {start:?}", end);
+                        let told = format!("reached by {} feasible push(es) towards the goal", progress.pushes.len());
+                        assert!(explanation.summary().contains(&told), "{}", explanation.summary());
                     }
                     progressed += usize::from(explanation.progress.is_some());
                 }
