@@ -187,7 +187,8 @@ pub struct Explanation {
     /// The search whose end this explains (the graph search when it ran).
     pub search: SearchKind,
     /// Where the search ended: the greedy's stuck configuration, or the explored configuration
-    /// closest to the goal (sliding-plane frame).
+    /// closest to the goal among those reached by pushes that each end nearer it (sliding-plane
+    /// frame).
     pub at: PlanarGrasp,
     /// The candidates tried at `at` and the rule that rejected each.
     pub candidates: Vec<RejectedCandidate>,
@@ -201,7 +202,8 @@ pub struct Explanation {
     /// Rejections of every motion the graph search evaluated, by rule.
     pub search_counts: RuleCounts,
     /// The graph search's plan to `at`, when `at` is at least one lattice step nearer the goal
-    /// than the start: feasible pushes towards a goal out of reach. On a partial view the loop
+    /// than the start: feasible pushes towards a goal out of reach, each ending nearer it than
+    /// it began (so that executing the first and planning again never turns away). On a partial view the loop
     /// may take them to see more of the object (section VI: "the object information is
     /// increased at the same time as the object is manipulated"), then plan again.
     pub progress: Option<super::Plan>,

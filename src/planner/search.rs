@@ -45,7 +45,8 @@ pub(super) struct SearchResult {
     pub expanded: usize,
     /// Whether the search stopped because nothing was left to expand.
     pub exhausted: bool,
-    /// The expanded configuration closest to the goal.
+    /// The plan's end; without a plan, the expanded configuration closest to the goal among
+    /// those reached by pushes that each end nearer it ([`Search::nearest_by_nearing_pushes`]).
     pub closest: PlanarGrasp,
     /// When no plan was found: the sequences that reach `closest`, when it is at least one
     /// lattice step nearer the goal than the start ([`Search::progress_step`]).
@@ -191,8 +192,6 @@ pub(super) fn lattice_search(
     let start = Node::new(*initial, angle, Cost { pushes: 0, length: 0.0, turn: 0.0 }, None, None);
     search.push_arrival(start, None);
     let mut expanded = 0;
-    // The distance to the goal of the closest expanded configuration, and its node.
-    let mut closest = (f64::INFINITY, 0);
     while let Some(Queued { entry, .. }) = search.queue.pop() {
         match entry {
             Entry::Arrival(node, walk) => {
@@ -206,15 +205,11 @@ pub(super) fn lattice_search(
                     }
                 }
                 if expanded >= budget {
-                    return search.failed(closest.1, expanded, false);
+                    return search.failed(expanded, false);
                 }
                 expanded += 1;
-                let distance = search.distance_to_goal(&node.grasp);
                 let reached = search.tolerance.reached(&node.grasp, &search.goal);
                 let index = search.nodes.len();
-                if distance < closest.0 {
-                    closest = (distance, index);
-                }
                 search.closed.insert(key, index);
                 search.nodes.push(node);
                 if reached {
@@ -227,19 +222,40 @@ pub(super) fn lattice_search(
             Entry::Translation { from, direction } => search.take_translation(from, &direction),
         }
     }
-    search.failed(closest.1, expanded, true)
+    search.failed(expanded, true)
 }
 
 impl Search<'_, '_> {
-    /// The result of a search that found no plan, `closest` being the node closest to the goal
-    /// (node 0 is the start; there are none when nothing was expanded).
-    fn failed(&self, closest: usize, expanded: usize, exhausted: bool) -> SearchResult {
-        let Some(node) = self.nodes.get(closest) else {
+    /// The result of a search that found no plan: where it came closest to the goal by pushes
+    /// that each end nearer it ([`Search::nearest_by_nearing_pushes`]; node 0 is the start, and
+    /// there are none when nothing was expanded).
+    fn failed(&self, expanded: usize, exhausted: bool) -> SearchResult {
+        let Some(closest) = self.nearest_by_nearing_pushes() else {
             return SearchResult { plan: None, expanded, exhausted, closest: self.start, closest_path: None };
         };
+        let node = &self.nodes[closest];
         let nearer = self.distance_to_goal(&self.start) - self.distance_to_goal(&node.grasp);
         let closest_path = (nearer >= self.progress_step()).then(|| self.sequences(closest));
         SearchResult { plan: None, expanded, exhausted, closest: node.grasp, closest_path }
+    }
+
+    /// The expanded node nearest the goal among those whose every push, from the start, ended
+    /// nearer the goal than it began. A loop that executes only the first push of the path to it
+    /// and plans again (closed loop) then nears the goal with every push; the path to the
+    /// nearest node of all may turn away first (a detour around a collision), and each re-plan
+    /// from the turned grasp may start another detour. Parents are expanded before their
+    /// children, so one pass in expansion order tells each node's path.
+    fn nearest_by_nearing_pushes(&self) -> Option<usize> {
+        let mut nearing = vec![false; self.nodes.len()];
+        let mut nearest: Option<(f64, usize)> = None;
+        for (i, node) in self.nodes.iter().enumerate() {
+            let distance = self.distance_to_goal(&node.grasp);
+            nearing[i] = node.parent.is_none_or(|p| nearing[p] && distance < self.distance_to_goal(&self.nodes[p].grasp));
+            if nearing[i] && nearest.is_none_or(|(d, _)| distance < d) {
+                nearest = Some((distance, i));
+            }
+        }
+        nearest.map(|(_, i)| i)
     }
 
     /// The least progress towards the goal worth pushing for when the goal is out of reach: one

@@ -137,6 +137,11 @@ fn the_lattice_search_and_the_oracle_agree_on_feasibility() {
                         };
                         let step = config.t_delta.min(config.r_delta * config.finger_length);
                         assert!(distance(&start) - distance(&end) >= step - 1e-12, "{:?} is not nearer the goal than {start:?}", end);
+                        // Every push ends nearer the goal than it began: none turns away first.
+                        let grasps: Vec<PlanarGrasp> = progress.pushes.iter().map(|p| p.before).chain([end]).collect();
+                        for pair in grasps.windows(2) {
+                            assert!(distance(&pair[1]) < distance(&pair[0]), "a push towards the goal turns away: {:?} -> {:?}", pair[0], pair[1]);
+                        }
                         let told = format!("reached by {} feasible push(es) towards the goal", progress.pushes.len());
                         assert!(explanation.summary().contains(&told), "{}", explanation.summary());
                     }
