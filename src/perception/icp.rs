@@ -116,6 +116,9 @@ pub struct IcpConfig {
     pub max_correspondence_m: f64,
     /// Correspondence distance of the fine stage, metres (inliers are counted at this distance).
     pub fine_correspondence_m: f64,
+    /// Whether the coarse stage runs before the fine one (false: the guess is trusted to lie
+    /// within the fine stage's distance, and only that stage runs).
+    pub coarse_stage: bool,
     /// Source voxel size of the coarse stage, metres.
     pub coarse_source_voxel_m: f64,
     /// Source voxel size of the fine stage, metres (0 = every point).
@@ -148,6 +151,7 @@ impl Default for IcpConfig {
         Self {
             max_correspondence_m: 0.05,
             fine_correspondence_m: 0.006,
+            coarse_stage: true,
             coarse_source_voxel_m: 0.01,
             fine_source_voxel_m: 0.0,
             kernel_scale_m: 0.003,
@@ -260,7 +264,7 @@ pub fn register(
         basis: &basis,
         min_normal_cosine,
     };
-    let (_, coarse_iterations, _) = coarse.run(&coarse_source, &mut pose, config);
+    let coarse_iterations = if config.coarse_stage { coarse.run(&coarse_source, &mut pose, config).1 } else { 0 };
     let fine = Stage {
         index: &target.fine,
         radius: config.fine_correspondence_m,

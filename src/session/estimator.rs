@@ -11,7 +11,7 @@ use crate::cloud::PointCloud;
 use crate::control::PlacedPart;
 use crate::geometry::{PlanarGrasp, Pose, SlidingPlane};
 use crate::perception::{
-    estimate_grasp, planar_grasp, register, DepthFrame, DepthViewSpace, FusedModel, GraspEstimate, IcpMotion, IcpResult, IcpStatus,
+    estimate_grasp, planar_grasp, register, DepthFrame, DepthViewSpace, FusedModel, GraspEstimate, IcpConfig, IcpMotion, IcpResult, IcpStatus,
     IcpTarget, RobotBody, relocalise, with_view_like_normals,
 };
 use crate::{Error, Result};
@@ -210,12 +210,22 @@ impl GraspEstimator {
         let Some(target) = &self.target else {
             return self.first_view(&view_world, (frame, depth), robot, expected_object_in_fingertip);
         };
-        let mut results = Vec::with_capacity(guesses.len());
+        // From each guess twice: coarse to fine, and the fine stage alone. After a turn part of
+        // the view shows surface no frame has seen; the coarse stage pairs it with seen surface
+        // centimetres away and can pull a right guess into a wrong fit that explains the view as
+        // well (the glue bottle after a turn of 0.35 rad: 0.18 rad off, 368 inliers against the
+        // right fit's 370). The fine stage alone keeps the right one among the candidates, and
+        // of fits alike the one nearest the expected pose is chosen ([`most_plausible`]).
+        let icp = &self.config.icp;
+        let local = IcpConfig { coarse_stage: false, ..*icp };
+        let mut results = Vec::with_capacity(2 * guesses.len());
         for guess in guesses {
-            let guess_world = robot.fingertip_in_world * guess;
-            let result = self.register_grasp(&view_world, target, &guess_world.inverse())?;
-            tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, conditioning = result.conditioning, view = view_world.len(), "registration from a guess");
-            results.push(result);
+            let guess_target = (robot.fingertip_in_world * guess).inverse();
+            for config in [icp, &local] {
+                let result = self.register_grasp(&view_world, target, &guess_target, config)?;
+                tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, conditioning = result.conditioning, view = view_world.len(), coarse = config.coarse_stage, "registration from a guess");
+                results.push(result);
+            }
         }
         let expected_world = robot.fingertip_in_world * expected_object_in_fingertip;
         let (predicted, contact) = planar_grasp(expected_object_in_fingertip, &self.plane);
@@ -277,7 +287,7 @@ impl GraspEstimator {
             return self.fuse(view_world, (frame, depth), stated_world, robot, None);
         };
         let (_, contact) = planar_grasp(stated_object_in_fingertip, &self.plane);
-        let mut pool = vec![self.register_grasp(view_world, known, &stated_world.inverse())?];
+        let mut pool = vec![self.register_grasp(view_world, known, &stated_world.inverse(), &self.config.icp)?];
         let plane = (&self.plane.normal(), &contact);
         pool.extend(relocalise(view_world, known, &stated_world.inverse(), plane, &self.config.icp, &self.config.relocalise)?);
         let Some(result) = most_plausible(&pool, &stated_world) else {
@@ -336,12 +346,12 @@ impl GraspEstimator {
     /// Registers a view on the grasp's own freedoms (the slide and turn in the sliding plane);
     /// when that fits poorly (the grasp itself may have tilted about the fingertips), a 6-DoF
     /// refinement from it is kept if it fits clearly better.
-    fn register_grasp(&self, view_world: &PointCloud, target: &IcpTarget, guess: &Pose) -> Result<IcpResult> {
-        let planar = register(view_world, target, guess, IcpMotion::Planar { normal: self.plane.normal() }, &self.config.icp)?;
+    fn register_grasp(&self, view_world: &PointCloud, target: &IcpTarget, guess: &Pose, icp: &IcpConfig) -> Result<IcpResult> {
+        let planar = register(view_world, target, guess, IcpMotion::Planar { normal: self.plane.normal() }, icp)?;
         if planar.status == IcpStatus::Converged && is_tight_fit(&planar) {
             return Ok(planar);
         }
-        let free = register(view_world, target, &planar.target_from_source, IcpMotion::Free, &self.config.icp)?;
+        let free = register(view_world, target, &planar.target_from_source, IcpMotion::Free, icp)?;
         let clearly_better = free.status == IcpStatus::Converged
             && free.inlier_ratio >= planar.inlier_ratio
             && (planar.status != IcpStatus::Converged || free.rmse < TILTED_FIT * planar.rmse);

@@ -210,3 +210,26 @@ fn icp_reports_not_converged_when_the_budget_runs_out() {
     assert_eq!(result.status, IcpStatus::NotConverged, "{result:?}");
     assert!(!result.converged);
 }
+
+#[test]
+fn without_the_coarse_stage_icp_reaches_only_as_far_as_the_fine_distance() {
+    let mesh = ycb("048_hammer");
+    let pose = object_in_camera(&mesh, Vector3::new(-1.0, 0.2, 0.1), 0.6);
+    let view = view_cloud(&mesh, &pose, CameraIntrinsics::kinect_v2());
+    let truth = pose.inverse();
+    let model = model_of(&mesh);
+    let fine_only = IcpConfig { coarse_stage: false, ..IcpConfig::default() };
+    // A guess 2 mm and 1° off lies within the fine stage's 6 mm: the fine stage alone recovers it.
+    let near = register(&view, &model, &disturbed(&truth, 1.0, 0.002), IcpMotion::Free, &fine_only).expect("valid config");
+    let (rot, trans) = pose_error(&near.target_from_source, &truth);
+    assert_eq!(near.status, IcpStatus::Converged, "{near:?}");
+    assert!(rot < 0.5 && trans < 1.0, "error {rot}° {trans} mm, {near:?}");
+    // A guess 2 cm off is pulled in by the coarse stage only.
+    let far = disturbed(&truth, 3.0, 0.02);
+    let with_coarse = register(&view, &model, &far, IcpMotion::Free, &IcpConfig::default()).expect("valid config");
+    let (rot, trans) = pose_error(&with_coarse.target_from_source, &truth);
+    assert!(rot < 0.5 && trans < 1.0, "error {rot}° {trans} mm, {with_coarse:?}");
+    let without = register(&view, &model, &far, IcpMotion::Free, &fine_only).expect("valid config");
+    let (_, trans) = pose_error(&without.target_from_source, &truth);
+    assert!(trans > 5.0 && without.status != IcpStatus::Converged, "the fine stage alone recovered a 2 cm error: {without:?}");
+}
