@@ -92,9 +92,8 @@ pub struct GraspEstimator {
     unconfirmed: Option<GraspEstimate>,
     /// The robot model the URDF filter renders into each frame.
     robot_filter: Arc<RobotFilterModel>,
-    /// A known model of the object (object frame) the first view is registered to
-    /// ([`Self::locate_first_view_on`]); `None` once it has been, or when the first view defines
-    /// the model.
+    /// A known model of the object (object frame) every view is registered to
+    /// ([`Self::register_views_to`]); `None` when the first view defines the model.
     known_model: Option<IcpTarget>,
     /// The object points of the last frame (world frame), when it had any.
     last_view: Option<PointCloud>,
@@ -125,11 +124,11 @@ impl GraspEstimator {
     }
 
     /// The estimator of a session: with [`SessionConfig::perception`], and a known planning
-    /// model located in the first view ([`Self::locate_first_view_on`]).
+    /// model every view is registered to ([`Self::register_views_to`]).
     pub fn for_session(config: &SessionConfig, plane: SlidingPlane) -> Result<Self> {
         let mut estimator = Self::new(config.perception.clone(), plane)?;
         if let PlanningModel::Known(model) = &config.planning_model {
-            estimator.locate_first_view_on(model)?;
+            estimator.register_views_to(model)?;
         }
         Ok(estimator)
     }
@@ -137,10 +136,11 @@ impl GraspEstimator {
     /// With a known model of the object (`plan_on = "model"`), the object's pose in the hand at
     /// the start is not taken as given (issue 15, item 5): the first view is registered to
     /// `model` (object frame), from the stated grasp and by a search of the sliding plane around
-    /// it, and fused where that registration puts it. Without, the first view defines the
-    /// model at the stated grasp.
-    /// The model's normals are estimated as the views' are ([`with_view_like_normals`]).
-    pub fn locate_first_view_on(&mut self, model: &PointCloud) -> Result<()> {
+    /// it, and fused where that registration puts it; later views are registered to `model` too.
+    /// Without, the first view defines the model at the stated grasp and later views register to
+    /// the fused ones. The model's normals are estimated as the views' are
+    /// ([`with_view_like_normals`]).
+    pub fn register_views_to(&mut self, model: &PointCloud) -> Result<()> {
         let model = with_view_like_normals(model, self.config.normal_radius_m)?;
         self.known_model = Some(IcpTarget::new(&model, &self.config.icp_target)?);
         Ok(())
@@ -194,8 +194,10 @@ impl GraspEstimator {
 
     /// Observes `frame`. The first observation defines the model with the stated initial grasp
     /// `expected_object_in_fingertip` (or where it registers to a known model,
-    /// [`Self::locate_first_view_on`]); later ones register to the model starting from each of
-    /// `guesses` (object poses in F) and keep the best converged registration.
+    /// [`Self::register_views_to`]); later ones register to the model (the known one when
+    /// there is one: it holds the surface a turn brings into view, which the fused views have
+    /// not seen yet) starting from each of `guesses` (object poses in F) and keep the best
+    /// converged registration.
     pub fn observe(
         &mut self,
         frame: &DepthFrame,
@@ -207,9 +209,10 @@ impl GraspEstimator {
             Ok(view) => view,
             Err(failed) => return Ok(failed),
         };
-        let Some(target) = &self.target else {
+        let Some(fused) = &self.target else {
             return self.first_view(&view_world, (frame, depth), robot, expected_object_in_fingertip);
         };
+        let target = self.known_model.as_ref().unwrap_or(fused);
         // From each guess twice: coarse to fine, and the fine stage alone. After a turn part of
         // the view shows surface no frame has seen; the coarse stage pairs it with seen surface
         // centimetres away and can pull a right guess into a wrong fit that explains the view as
@@ -296,7 +299,6 @@ impl GraspEstimator {
                 "the first view does not register to the known model ({why}), from the stated grasp nor by a search of the sliding plane"
             )));
         };
-        self.known_model = None;
         self.fuse(view_world, (frame, depth), result.target_from_source.inverse(), robot, Some(result))
     }
 
