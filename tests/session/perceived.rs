@@ -2,9 +2,32 @@
 //! nothing it has seen gives a plan it turns the held object to look from another view first.
 
 use crate::support::{inhand, repo_path};
+use std::path::{Path, PathBuf};
 
 fn json(text: &str) -> serde_json::Value {
     serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
+}
+
+/// A scenario file `name`.toml in `dir`: the glue bottle, with `tables` (grasp, goal, sim).
+fn glue_bottle_scenario(dir: &Path, name: &str, tables: &str) -> PathBuf {
+    let scenario = dir.join(format!("{name}.toml"));
+    std::fs::write(&scenario, format!("name = \"{name}\"\n[object]\nshape = \"glue_bottle\"\n{tables}")).unwrap();
+    scenario
+}
+
+/// Replays `file` (the `.mcap` or `.rrd` of `recording`'s session) and asserts it re-derives
+/// every step within 1e-5 with the same plans; returns the replay's JSON.
+fn assert_replays_exactly(recording: &inhand::record::Recording, file: &Path) -> serde_json::Value {
+    let (code, stdout, stderr) = inhand(&["replay", file.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let replay = json(&stdout);
+    assert!(replay["max_contact_diff_m"].as_f64().unwrap() <= 1e-5, "{replay}");
+    assert!(replay["max_angle_diff_rad"].as_f64().unwrap() <= 1e-5, "{replay}");
+    let steps = replay["steps"].as_array().unwrap();
+    let planned = recording.steps.iter().filter(|s| s.plan.is_some()).count();
+    assert_eq!(steps.iter().filter(|s| s["pushes_planned"].as_u64().unwrap() > 0).count(), planned, "{replay}");
+    assert!(steps.iter().all(|s| s["plan_matches"] == true), "{replay}");
+    replay
 }
 
 /// The plug box's goal needs a push on a face the first view sees edge-on: with the known mesh
@@ -45,16 +68,8 @@ fn a_goal_unplannable_on_the_first_view_is_reached_after_a_look_and_replays_exac
     assert!(moved > 0.05, "the arms moved by at most {moved} rad during the turn");
 
     for file in [&mcap, &rrd] {
-        let (code, stdout, stderr) = inhand(&["replay", file.to_str().unwrap(), "--json"]);
-        assert_eq!(code, 0, "{stderr}");
-        let replay = json(&stdout);
-        let steps = replay["steps"].as_array().unwrap();
-        assert!(steps.len() >= 3, "{replay}");
-        assert!(replay["max_contact_diff_m"].as_f64().unwrap() <= 1e-5, "{replay}");
-        assert!(replay["max_angle_diff_rad"].as_f64().unwrap() <= 1e-5, "{replay}");
-        let planned = recording.steps.iter().filter(|s| s.plan.is_some()).count();
-        assert_eq!(steps.iter().filter(|s| s["pushes_planned"].as_u64().unwrap() > 0).count(), planned, "{replay}");
-        assert!(steps.iter().all(|s| s["plan_matches"] == true), "{replay}");
+        let replay = assert_replays_exactly(&recording, file);
+        assert!(replay["steps"].as_array().unwrap().len() >= 3, "{replay}");
     }
 }
 
@@ -79,13 +94,10 @@ fn the_known_model_baseline_plans_without_looking() {
 #[test]
 fn a_goal_no_view_makes_plannable_ends_no_plan_with_the_planners_reasons() {
     let dir = tempfile::tempdir().unwrap();
-    let scenario = dir.path().join("glue_bottle_hidden_face.toml");
-    std::fs::write(
-        &scenario,
-        r#"name = "glue_bottle_hidden_face"
-[object]
-shape = "glue_bottle"
-[grasp]
+    let scenario = glue_bottle_scenario(
+        dir.path(),
+        "glue_bottle_hidden_face",
+        r#"[grasp]
 contact = [-0.049291657069530787, 0.002666412673460769, 0.021825234080086908]
 closing_axis = [0.0, 0.0, -1.0]
 angle = -2.864489883659724
@@ -93,8 +105,7 @@ angle = -2.864489883659724
 offset = [-0.029999876303105882, 0.012193162172395567]
 angle = -2.864489883659724
 "#,
-    )
-    .unwrap();
+    );
     let mcap = dir.path().join("session.mcap");
     let (code, stdout, stderr) =
         inhand(&["run", "--scenario", scenario.to_str().unwrap(), "--seed", "0", "--mcap", mcap.to_str().unwrap(), "--json"]);
@@ -119,13 +130,10 @@ angle = -2.864489883659724
 #[test]
 fn a_push_towards_an_unplannable_goal_uncovers_a_plan_and_replays_exactly() {
     let dir = tempfile::tempdir().unwrap();
-    let scenario = dir.path().join("glue_bottle_progress.toml");
-    std::fs::write(
-        &scenario,
-        r#"name = "glue_bottle_progress"
-[object]
-shape = "glue_bottle"
-[grasp]
+    let scenario = glue_bottle_scenario(
+        dir.path(),
+        "glue_bottle_progress",
+        r#"[grasp]
 contact = [-0.014984358496686346, -0.002443193211084445, 0.02183986465661883]
 closing_axis = [0.0, 0.0, -1.0]
 angle = -0.08438023536178063
@@ -136,8 +144,7 @@ angle = 0.9098503866649397
 slip = 0.15
 rotation_slip = 0.15
 "#,
-    )
-    .unwrap();
+    );
     let (mcap, rrd) = (dir.path().join("session.mcap"), dir.path().join("session.rrd"));
     let (code, stdout, stderr) = inhand(&[
         "run", "--scenario", scenario.to_str().unwrap(), "--seed", "0", "--mcap", mcap.to_str().unwrap(), "--rrd",
@@ -158,14 +165,6 @@ rotation_slip = 0.15
     assert!(decisions[progress + 1..].contains(&"push"), "{decisions:?}");
 
     for file in [&mcap, &rrd] {
-        let (code, stdout, stderr) = inhand(&["replay", file.to_str().unwrap(), "--json"]);
-        assert_eq!(code, 0, "{stderr}");
-        let replay = json(&stdout);
-        assert!(replay["max_contact_diff_m"].as_f64().unwrap() <= 1e-5, "{replay}");
-        assert!(replay["max_angle_diff_rad"].as_f64().unwrap() <= 1e-5, "{replay}");
-        let steps = replay["steps"].as_array().unwrap();
-        let planned = recording.steps.iter().filter(|s| s.plan.is_some()).count();
-        assert_eq!(steps.iter().filter(|s| s["pushes_planned"].as_u64().unwrap() > 0).count(), planned, "{replay}");
-        assert!(steps.iter().all(|s| s["plan_matches"] == true), "{replay}");
+        assert_replays_exactly(&recording, file);
     }
 }
