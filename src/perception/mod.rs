@@ -20,8 +20,8 @@
 //!
 //! **3. Segment.** The robot goes first, from the depth image, as the paper's
 //! `realtime_urdf_filter` does it: [`remove_robot_pixels`] rasterises the robot model (each part's
-//! [`FilterMesh::inflated_hull`]) at the reported joint state into z-buffers and drops the
-//! readings within a tolerance of it. Then [`segment_object`] removes the
+//! [`FilterMesh::inflated_hull`]) at the reported joint state and drops the readings between a
+//! part's front and back faces, within a tolerance. Then [`segment_object`] removes the
 //! table (RANSAC + least-squares [`fit_plane`], seeded, optionally constrained to a known up
 //! direction) and crops to a [`CropRegion`] around the grasp.
 //!
@@ -85,6 +85,7 @@ mod alignment;
 mod camera;
 mod depth_filter;
 mod depth_io;
+mod filter_mesh;
 mod frame;
 mod fusion;
 mod grasp;
@@ -103,6 +104,7 @@ pub use camera::{CameraConfig, parse_camera_json, read_camera_json};
 pub use depth_filter::{BilateralFilter, DepthFilter, Smoothing, back_project, depth_view_cloud, filter_depth};
 pub use depth_io::{RawImage, read_depth_frame, read_depth_png, read_mask_png, write_depth_png};
 pub(crate) use depth_io::write_png;
+pub use filter_mesh::FilterMesh;
 pub use frame::{CameraIntrinsics, DepthFrame};
 pub use fusion::{FusedModel, FusionConfig, FusionReport};
 pub use grasp::{CHI2_3DOF_99, GraspEstimate, estimate_grasp, planar_grasp};
@@ -113,6 +115,6 @@ pub use observed_space::{DepthViewSpace, FREE_CLEARANCE_M, RobotBody};
 pub use segment::{
     CropRegion, Plane, PlaneFit, Segmentation, crop, fit_plane, remove_plane, segment_object,
 };
-pub use urdf_filter::{FilterMesh, PlacedFilterMesh, remove_robot_pixels};
+pub use urdf_filter::{PlacedFilterMesh, remove_robot_pixels};
 pub use view_normals::{estimate_view_normals, with_view_like_normals};
 pub use voxel_index::{IndexedPoint, VoxelIndex};

@@ -54,14 +54,15 @@ pub struct RobotFilterModel {
 }
 
 impl RobotFilterModel {
-    /// The hulls of the YuMi's meshes, each face pushed out by `margin_m`.
+    /// The hulls of the YuMi's meshes, each face pushed out by `margin_m`, each simplified within
+    /// its [`hull_tolerance_m`].
     pub fn yumi(margin_m: f64) -> Result<Self> {
         let hulls = PartKind::ALL
             .iter()
             .map(|kind| {
                 let mesh = kind.mesh().read()?;
                 let points: Vec<Point3<f64>> = mesh.positions.iter().map(|p| Point3::new(p[0].into(), p[1].into(), p[2].into())).collect();
-                FilterMesh::inflated_hull(&points, margin_m).map(Arc::new)
+                FilterMesh::inflated_hull(&points, margin_m, hull_tolerance_m(*kind)).map(Arc::new)
             })
             .collect::<Result<_>>()?;
         Ok(Self { hulls })
@@ -70,6 +71,18 @@ impl RobotFilterModel {
     /// The hulls at the parts' poses.
     pub fn place(&self, parts: &[PlacedPart]) -> Vec<PlacedFilterMesh> {
         parts.iter().map(|part| PlacedFilterMesh { mesh: self.hulls[part.kind.index()].clone(), pose: part.pose }).collect()
+    }
+}
+
+/// How far a part's filter hull may cut into its mesh's hull before the margin makes it up,
+/// metres: the fatter hull this leaves drops readings of whatever lies just beyond the part. Tight
+/// for the gripper, whose base and fingers hold or push the object (the filter takes object points
+/// there by every tenth of a millimetre); loose for the arm and the body, centimetres from the
+/// object and most of a frame's triangles (`benches/perception.rs`).
+fn hull_tolerance_m(kind: PartKind) -> f64 {
+    match kind {
+        PartKind::Finger => 0.0002,
+        PartKind::Body | PartKind::Link(_) | PartKind::GripperBase => 0.002,
     }
 }
 
