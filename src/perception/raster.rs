@@ -55,6 +55,12 @@ impl PixelRect {
     pub(crate) fn len(&self) -> usize {
         self.width() * (self.rows.1 - self.rows.0 + 1)
     }
+
+    /// Where a row span within the rectangle lies in a row-major buffer over it.
+    pub(crate) fn cells(&self, span: &RowSpan) -> std::ops::RangeInclusive<usize> {
+        let start = (span.row - self.rows.0) * self.width() + span.first - self.cols.0;
+        start..=start + (span.last - span.first)
+    }
 }
 
 /// The triangle (camera frame) cut to z ≥ [`NEAR_PLANE_M`]: none, one or two triangles.

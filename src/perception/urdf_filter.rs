@@ -83,8 +83,7 @@ impl Entries {
         self.inverse_depth.resize(rect.len(), 0.0);
         for front in fronts {
             rasterise_rows(front, k, &rect, |span| {
-                let start = (span.row - rect.rows.0) * rect.width() + span.first - rect.cols.0;
-                let cells = &mut self.inverse_depth[start..=start + (span.last - span.first)];
+                let cells = &mut self.inverse_depth[rect.cells(&span)];
                 for (cell, w) in cells.iter_mut().zip(span.inverse_depths()) {
                     let w = w as f32;
                     if w > *cell {
@@ -103,11 +102,10 @@ impl Entries {
     /// many it dropped.
     fn drop_inside(&self, back: &[Point3<f64>; 3], k: &CameraIntrinsics, depth: &mut [u16], tolerance_m: f64) -> usize {
         let Some(rect) = self.rect else { return 0 };
-        let mut dropped = 0;
+        let (image, mut dropped) = (PixelRect::image(k), 0);
         rasterise_rows(back, k, &rect, |span| {
-            let start = (span.row - rect.rows.0) * rect.width() + span.first - rect.cols.0;
-            let entries = &self.inverse_depth[start..=start + (span.last - span.first)];
-            let readings = &mut depth[span.row * k.width as usize + span.first..=span.row * k.width as usize + span.last];
+            let entries = &self.inverse_depth[rect.cells(&span)];
+            let readings = &mut depth[image.cells(&span)];
             for ((reading, entry), exit) in readings.iter_mut().zip(entries).zip(span.inverse_depths()) {
                 let metres = f64::from(*reading) * k.depth_scale;
                 if *reading != 0 && (metres + tolerance_m) * f64::from(*entry) >= 1.0 && (metres - tolerance_m) * exit <= 1.0 {

@@ -203,9 +203,10 @@ pub struct Explanation {
     pub search_counts: RuleCounts,
     /// The graph search's plan to `at`, when `at` is at least one lattice step nearer the goal
     /// than the start: feasible pushes towards a goal out of reach, each ending nearer it than
-    /// it began (so that executing the first and planning again never turns away). On a partial view the loop
-    /// may take them to see more of the object (section VI: "the object information is
-    /// increased at the same time as the object is manipulated"), then plan again.
+    /// it began (so that executing the first and planning again never turns away). On a partial
+    /// view the loop may take them to see more of the object (section VI: "the object
+    /// information is increased at the same time as the object is manipulated"), then plan
+    /// again.
     pub progress: Option<super::Plan>,
 }
 

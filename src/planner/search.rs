@@ -246,11 +246,11 @@ impl Search<'_, '_> {
     /// from the turned grasp may start another detour. Parents are expanded before their
     /// children, so one pass in expansion order tells each node's path.
     fn nearest_by_nearing_pushes(&self) -> Option<usize> {
+        let distances: Vec<f64> = self.nodes.iter().map(|node| self.distance_to_goal(&node.grasp)).collect();
         let mut nearing = vec![false; self.nodes.len()];
         let mut nearest: Option<(f64, usize)> = None;
-        for (i, node) in self.nodes.iter().enumerate() {
-            let distance = self.distance_to_goal(&node.grasp);
-            nearing[i] = node.parent.is_none_or(|p| nearing[p] && distance < self.distance_to_goal(&self.nodes[p].grasp));
+        for (i, (node, &distance)) in self.nodes.iter().zip(&distances).enumerate() {
+            nearing[i] = node.parent.is_none_or(|p| nearing[p] && distance < distances[p]);
             if nearing[i] && nearest.is_none_or(|(d, _)| distance < d) {
                 nearest = Some((distance, i));
             }
