@@ -169,13 +169,15 @@ struct Search<'c, 'a> {
 }
 
 /// Runs the lattice search from `initial` to `goal` (module docs), expanding at most `budget`
-/// configurations.
+/// configurations, for a plan of fewer than `push_bound` pushes when one is given (the search
+/// stops once every configuration left in its queue needs at least that many).
 pub(super) fn lattice_search(
     context: &PlanningContext<'_>,
     initial: &PlanarGrasp,
     goal: &PlanarGrasp,
     tolerance: &Tolerance,
     budget: usize,
+    push_bound: Option<u32>,
 ) -> SearchResult {
     let mut search = Search {
         context,
@@ -192,7 +194,10 @@ pub(super) fn lattice_search(
     let start = Node::new(*initial, angle, Cost { pushes: 0, length: 0.0, turn: 0.0 }, None, None);
     search.push_arrival(start, None);
     let mut expanded = 0;
-    while let Some(Queued { entry, .. }) = search.queue.pop() {
+    while let Some(Queued { entry, priority, .. }) = search.queue.pop() {
+        if push_bound.is_some_and(|bound| priority.pushes >= bound) {
+            return search.failed(expanded, false);
+        }
         match entry {
             Entry::Arrival(node, walk) => {
                 let key = search.key_of(&node);

@@ -3,7 +3,7 @@
 
 use crate::support::scenario;
 use inhand::geometry::{angle_between, Tolerance};
-use inhand::planner::{in_hand_path, Plan, PlanRequest, Planner, PushMotion};
+use inhand::planner::{in_hand_path, Plan, PlanRequest, Planner, PushMotion, SearchKind};
 use inhand::scenario::Scenario;
 use nalgebra::Vector2;
 
@@ -67,14 +67,18 @@ fn glue_bottle_needs_two_pushes_because_the_direct_direction_is_infeasible() {
 fn plug_box_is_reached_by_pushes_against_its_faces_only() {
     let s = scenario("paper_plug_box");
     let plan = plan(&s);
-    assert!(plan.pushes.len() >= 2);
+    // The greedy Algorithm 3 alternates between the two faces' normals, one push per t_Δ step
+    // (five pushes); the same motion in runs takes one push along each.
+    assert_eq!((plan.pushes.len(), plan.search), (2, SearchKind::Graph), "{:#?}", plan.pushes);
+    let eta = s.planner.eta;
     for (i, push) in plan.pushes.iter().enumerate() {
         let t = translation(&push.motion);
-        let along_axis = t.x.abs() < 1e-9 || t.y.abs() < 1e-9;
-        assert!(along_axis, "push {i} is not along a face normal: {t}");
+        // Along a face's normal within η (the paper's rule, III-E), never across a corner.
+        let off_axis = t.x.abs().min(t.y.abs()) / t.norm();
+        assert!(off_axis <= eta, "push {i} is not along a face normal: {t}");
         // The push point lies on the face whose normal the push follows (120 × 80 mm box).
         let p = push.point.point_object;
-        let on_face = if t.y.abs() < 1e-9 { (p.x.abs() - 0.06).abs() < 0.003 } else { (p.y.abs() - 0.04).abs() < 0.003 };
+        let on_face = if t.x.abs() > t.y.abs() { (p.x.abs() - 0.06).abs() < 0.003 } else { (p.y.abs() - 0.04).abs() < 0.003 };
         assert!(on_face, "push {i} at {p}");
         if i > 0 {
             let previous = translation(&plan.pushes[i - 1].motion);

@@ -214,3 +214,27 @@ fn bad_inputs_are_clear_errors() {
     let e = in_hand_path(&request(&cloud, Coverage::Full, top_grasp(0.0, 0.0, 0.0125, 0.0), goal), &bad_config);
     assert!(matches!(e, Err(Error::InvalidConfig(_))));
 }
+
+#[test]
+fn a_slide_between_two_faces_normals_takes_fewer_pushes_than_the_greedy_staircase() {
+    // A 200 × 200 mm plate: only its four faces' normals are feasible translation directions.
+    // The goal lies between +x and +y, so the greedy Algorithm 3 alternates between them.
+    let cloud = boxes_cloud(&[([0.0, 0.0, 0.0], [0.1, 0.1, 0.005])]);
+    let config = PlannerConfig::default();
+    let grasp = top_grasp(0.0, 0.0, 0.005, -2.35);
+    let goal = offset_goal(0.03, 0.03, -2.35);
+    let greedy_only = PlannerConfig { max_graph_expansions: 0, ..config.clone() };
+    let greedy = in_hand_path(&request(&cloud, Coverage::Full, grasp, goal), &greedy_only).unwrap();
+    assert_eq!(greedy.search, SearchKind::Greedy);
+    assert!(greedy.pushes.len() >= 3, "the staircase: {:?}", greedy.pushes);
+    let plan = in_hand_path(&request(&cloud, Coverage::Full, grasp, goal), &config).unwrap();
+    assert_eq!(plan.search, SearchKind::Graph, "{:?}", plan.pushes);
+    assert_eq!(plan.pushes.len(), 2, "one push along each face's normal: {:?}", plan.pushes);
+    let mut planner = Planner::new(cloud.clone(), Coverage::Full, config.clone()).unwrap();
+    let context = planner.context(&grasp.contact, &grasp.closing_axis).unwrap();
+    check::assert_obeys_rules(&context, &plan, &config, &Tolerance::from_paper(config.delta, config.r_delta));
+
+    // A plan the greedy makes in the fewest pushes stays the greedy's (the paper's behaviour).
+    let along_x = in_hand_path(&request(&cloud, Coverage::Full, grasp, offset_goal(0.05, 0.0, -2.35)), &config).unwrap();
+    assert_eq!((along_x.search, along_x.pushes.len()), (SearchKind::Greedy, 1));
+}
