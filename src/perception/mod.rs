@@ -111,7 +111,7 @@ pub use grasp::{CHI2_3DOF_99, GraspEstimate, estimate_grasp, planar_grasp};
 pub use icp::{IcpConfig, IcpResult, IcpStatus, IcpTarget, IcpTargetConfig, register};
 pub use icp_system::IcpMotion;
 pub use relocalise::{RelocaliseConfig, relocalise};
-pub use observed_space::{DepthViewSpace, FREE_CLEARANCE_M, RobotBody};
+pub use observed_space::{DepthViewSpace, FREE_CLEARANCE_M, HiddenBodies, RobotBody};
 pub use segment::{
     CropRegion, Plane, PlaneFit, Segmentation, crop, fit_plane, remove_plane, segment_object,
 };

@@ -8,6 +8,11 @@
 //! Each trusted frame is kept as its filtered depth image with the camera's pose in the object
 //! frame (registration gives it), so the question is answered by projecting the point into each
 //! frame: exact along every pixel's ray, with no voxel grid to carve or to size.
+//!
+//! The fingers hide a frame's view where they were when it was taken: each frame keeps the
+//! gripper's bodies of that moment. Space an earlier frame saw free stays free after the fingers
+//! slid over it (the object is rigid: where it was absent, it is absent), which is what lets a
+//! push reveal what the fingers hid (section VI) and a plan use it afterwards.
 
 use super::CameraIntrinsics;
 use crate::geometry::Pose;
@@ -31,21 +36,35 @@ pub struct RobotBody {
     pub pose: Pose,
 }
 
-/// One trusted frame: its filtered depth and the camera's pose in the object frame.
+/// The robot's bodies (object frame) that hid the object in one frame, with a margin.
+#[derive(Debug, Clone, Default)]
+pub struct HiddenBodies {
+    /// The gripper's bodies at the frame's joint state.
+    pub bodies: Vec<RobotBody>,
+    /// Points within this distance of a body are hidden, metres.
+    pub margin_m: f64,
+}
+
+impl HiddenBodies {
+    fn hide(&self, p: &Point3<f64>) -> bool {
+        self.bodies.iter().any(|b| b.shape.distance_to_point(&b.pose, p, true) <= self.margin_m)
+    }
+}
+
+/// One trusted frame: its filtered depth, the camera's pose in the object frame, and what the
+/// robot hid in it.
 #[derive(Debug, Clone)]
 struct SpaceView {
     depth: Arc<Vec<u16>>,
     intrinsics: CameraIntrinsics,
     object_in_camera: Pose,
+    hidden: HiddenBodies,
 }
 
 /// The space the session's frames observed (module docs).
 #[derive(Debug, Clone, Default)]
 pub struct DepthViewSpace {
     views: Vec<SpaceView>,
-    /// The grasping gripper's bodies in the object frame at the latest view, with the margin.
-    hidden: Vec<RobotBody>,
-    hidden_margin_m: f64,
 }
 
 impl DepthViewSpace {
@@ -54,31 +73,23 @@ impl DepthViewSpace {
         Self::default()
     }
 
-    /// Adds a trusted frame: its filtered depth (`intrinsics`' size, 0 = no reading) and the
-    /// camera's optical frame in the object frame.
-    pub fn add_view(&mut self, depth: Vec<u16>, intrinsics: CameraIntrinsics, camera_in_object: Pose) {
-        self.views.push(SpaceView { depth: Arc::new(depth), intrinsics, object_in_camera: camera_in_object.inverse() });
-    }
-
-    /// The robot's bodies (object frame) that hide the object at the latest view: points within
-    /// `margin_m` of them are unknown whatever an earlier frame saw.
-    pub fn set_hidden(&mut self, bodies: Vec<RobotBody>, margin_m: f64) {
-        self.hidden = bodies;
-        self.hidden_margin_m = margin_m.max(0.0);
+    /// Adds a trusted frame: its filtered depth (`intrinsics`' size, 0 = no reading), the
+    /// camera's optical frame in the object frame, and the robot's bodies that hid the object in
+    /// it (points near them are unknown as far as this frame can tell).
+    pub fn add_view(&mut self, depth: Vec<u16>, intrinsics: CameraIntrinsics, camera_in_object: Pose, hidden: HiddenBodies) {
+        let hidden = HiddenBodies { margin_m: hidden.margin_m.max(0.0), ..hidden };
+        self.views.push(SpaceView { depth: Arc::new(depth), intrinsics, object_in_camera: camera_in_object.inverse(), hidden });
     }
 
     /// Frames kept.
     pub fn views(&self) -> usize {
         self.views.len()
     }
-
-    fn hidden(&self, p: &Point3<f64>) -> bool {
-        self.hidden.iter().any(|b| b.shape.distance_to_point(&b.pose, p, true) <= self.hidden_margin_m)
-    }
 }
 
 impl SpaceView {
-    /// Whether this frame's ray through `p` measured a depth beyond it.
+    /// Whether this frame's ray through `p` measured a depth beyond it, away from the bodies
+    /// that hid the object in this frame.
     fn sees_through(&self, p: &Point3<f64>) -> bool {
         let q = self.object_in_camera * p;
         if q.z <= 0.0 {
@@ -90,13 +101,13 @@ impl SpaceView {
             return false;
         }
         let raw = self.depth[v as usize * k.width as usize + u as usize];
-        raw != 0 && raw as f64 * k.depth_scale > q.z + FREE_CLEARANCE_M
+        raw != 0 && raw as f64 * k.depth_scale > q.z + FREE_CLEARANCE_M && !self.hidden.hide(p)
     }
 }
 
 impl ObservedSpace for DepthViewSpace {
     fn is_free(&self, point: &Point3<f64>) -> bool {
-        !self.hidden(point) && self.views.iter().any(|view| view.sees_through(point))
+        self.views.iter().any(|view| view.sees_through(point))
     }
 }
 
@@ -106,16 +117,27 @@ mod tests {
     use nalgebra::Vector3;
     use parry3d_f64::shape::{Cuboid, SharedShape};
 
+    const INTRINSICS: CameraIntrinsics = CameraIntrinsics { width: 5, height: 5, fx: 5.0, fy: 5.0, cx: 2.5, cy: 2.5, depth_scale: 0.001 };
+
     /// A 5×5-pixel camera at the origin looking along +z at a wall 1 m away, with the centre pixel
     /// at 0.5 m (a small object in front of the wall) and one pixel without a reading.
-    fn space() -> DepthViewSpace {
-        let intrinsics = CameraIntrinsics { width: 5, height: 5, fx: 5.0, fy: 5.0, cx: 2.5, cy: 2.5, depth_scale: 0.001 };
+    fn depth() -> Vec<u16> {
         let mut depth = vec![1000u16; 25];
         depth[2 * 5 + 2] = 500;
         depth[0] = 0;
+        depth
+    }
+
+    fn space() -> DepthViewSpace {
         let mut space = DepthViewSpace::new();
-        space.add_view(depth, intrinsics, Pose::identity());
+        space.add_view(depth(), INTRINSICS, Pose::identity(), HiddenBodies::default());
         space
+    }
+
+    /// A finger-sized box beside the object, 5 mm margin.
+    fn finger() -> HiddenBodies {
+        let finger = RobotBody { shape: SharedShape::new(Cuboid::new(Vector3::repeat(0.02))), pose: Pose::translation(0.12, 0.0, 0.7) };
+        HiddenBodies { bodies: vec![finger], margin_m: 0.005 }
     }
 
     #[test]
@@ -138,12 +160,19 @@ mod tests {
     }
 
     #[test]
-    fn the_fingers_volume_is_never_free() {
-        let mut space = space();
-        let finger = RobotBody { shape: SharedShape::new(Cuboid::new(Vector3::repeat(0.02))), pose: Pose::translation(0.12, 0.0, 0.7) };
-        space.set_hidden(vec![finger], 0.005);
+    fn the_fingers_volume_is_never_free_in_the_frame_they_hid() {
+        let mut space = DepthViewSpace::new();
+        space.add_view(depth(), INTRINSICS, Pose::identity(), finger());
         assert!(!space.is_free(&Point3::new(0.12, 0.0, 0.7)), "inside the finger");
         assert!(!space.is_free(&Point3::new(0.12, 0.0, 0.724)), "within the margin");
         assert!(space.is_free(&Point3::new(0.12, 0.0, 0.4)), "in front of the finger, seen free");
+    }
+
+    #[test]
+    fn space_seen_free_before_the_fingers_came_stays_free() {
+        let mut space = space();
+        space.add_view(depth(), INTRINSICS, Pose::identity(), finger());
+        assert!(space.is_free(&Point3::new(0.12, 0.0, 0.7)), "the first frame saw it free, without the finger");
+        assert!(!space.is_free(&Point3::new(0.0, 0.0, 0.7)), "behind the object in both frames");
     }
 }

@@ -12,7 +12,7 @@ use crate::control::PlacedPart;
 use crate::geometry::{PlanarGrasp, Pose, SlidingPlane};
 use crate::perception::{
     estimate_grasp, planar_grasp, register, DepthFrame, DepthViewSpace, FusedModel, GraspEstimate, IcpConfig, IcpMotion, IcpResult, IcpStatus,
-    IcpTarget, RobotBody, relocalise, with_view_like_normals,
+    HiddenBodies, IcpTarget, RobotBody, relocalise, with_view_like_normals,
 };
 use crate::{Error, Result};
 use nalgebra::Vector3;
@@ -416,10 +416,9 @@ impl GraspEstimator {
             return Ok(Observation::Lost(format!("the contact is {nearest:.3} m from the object model")));
         }
         let world_to_object = object_in_world.inverse();
-        let space = Arc::make_mut(&mut self.space);
-        space.add_view(depth, frame.intrinsics, world_to_object * frame.camera_in_world);
-        let hidden = robot.bodies.iter().map(|b| RobotBody { shape: b.shape.clone(), pose: world_to_object * b.pose }).collect();
-        space.set_hidden(hidden, self.config.robot_margin_m);
+        let bodies = robot.bodies.iter().map(|b| RobotBody { shape: b.shape.clone(), pose: world_to_object * b.pose }).collect();
+        let hidden = HiddenBodies { bodies, margin_m: self.config.robot_margin_m };
+        Arc::make_mut(&mut self.space).add_view(depth, frame.intrinsics, world_to_object * frame.camera_in_world, hidden);
         self.last_grasp = Some(grasp.grasp);
         Ok(Observation::Estimated(Estimate { grasp, object_in_world, registration, model_points: model.len() }))
     }
