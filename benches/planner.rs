@@ -3,7 +3,12 @@
 //! (IK of each push's approach and end poses from the lab's joint state):
 //!
 //! - `plan/{full_mesh,partial_view}`: a new planner (its index built) and one plan, on the whole
-//!   mesh cloud and on the partial view a camera above sees;
+//!   mesh cloud and on the partial view a camera above sees (on the full mesh the greedy
+//!   Algorithm 3 plans the task in three pushes and the lattice search, bounded by that count,
+//!   finds two that end as close to the goal; on the partial view the greedy's two are the
+//!   fewest);
+//! - `plan_greedy/full_mesh`: the same with the greedy Algorithm 3 alone
+//!   (`max_graph_expansions = 0`, the paper's planner);
 //! - `replan/{full_mesh,partial_view}`: a plan from half-way with the planner's structures kept,
 //!   as the closed loop re-plans after each push;
 //! - `replan_after_view/fused_views`: a second view fused into a model of one, the kept index
@@ -118,8 +123,15 @@ fn bench_planner(c: &mut Criterion) {
     for (name, cloud, coverage) in [("full_mesh", &full, Coverage::Full), ("partial_view", &partial, Coverage::Partial)] {
         let fresh = || Planner::new(cloud.clone(), coverage, lab.planner.clone()).expect("a planner");
         let found = fresh().plan(&plan).expect("the hammer task plans");
-        assert_eq!(found.search, SearchKind::Greedy);
+        let search = if coverage == Coverage::Full { SearchKind::Graph } else { SearchKind::Greedy };
+        assert_eq!((found.search, found.pushes.len()), (search, 2));
         group.bench_function(format!("plan/{name}/{}pts", cloud.len()), |b| b.iter(|| fresh().plan(black_box(&plan))));
+        if coverage == Coverage::Full {
+            let greedy_only = PlannerConfig { max_graph_expansions: 0, ..lab.planner.clone() };
+            let greedy = || Planner::new(cloud.clone(), coverage, greedy_only.clone()).expect("a planner");
+            assert_eq!(greedy().plan(&plan).expect("plans").pushes.len(), 3);
+            group.bench_function(format!("plan_greedy/{name}/{}pts", cloud.len()), |b| b.iter(|| greedy().plan(black_box(&plan))));
+        }
         let mut kept = fresh();
         kept.plan(&plan).expect("plans");
         kept.plan(&replan).expect("the half-way task plans");

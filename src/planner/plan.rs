@@ -10,9 +10,9 @@ use super::path::{greedy_path, GreedyFailure};
 use super::search::{lattice_search, SearchResult};
 use super::slice::{goal_visibility, GoalVisibility, Slice};
 use super::observed::ObservedSpace;
-use super::{merge, Coverage, GoalContact, Plan, PlanRequest, PlanTask, PlannerConfig, PushMotion, Sequences};
+use super::{merge, Coverage, GoalContact, Plan, PlanRequest, PlanTask, PlannerConfig, Sequences};
 use crate::cloud::{CloudDelta, PointCloud};
-use crate::geometry::{angle_between, wrap_angle, PlanarGrasp, SlidingPlane, Tolerance};
+use crate::geometry::{wrap_angle, PlanarGrasp, SlidingPlane, Tolerance};
 use crate::{Error, Infeasible, Result};
 use nalgebra::{Point3, Vector2, Vector3};
 use std::sync::Arc;
@@ -228,28 +228,28 @@ impl Planner {
     }
 }
 
-/// The greedy plan, or the lattice search's when that needs fewer pushes after merging and the
-/// greedy one is a staircase. Algorithm 3 takes the feasible direction nearest the goal at every
-/// step, so a goal between two faces' normals is reached by t_Δ steps that alternate between
-/// them, one push each (III-G merges only consecutive steps along one direction): its pushes
-/// come back to a direction they left. The lattice search, bounded by the greedy plan's push
-/// count, then finds the motion in fewer pushes when the rules allow it (the steps taken in
-/// runs), ending no further from the goal than the greedy plan does (within
-/// [`AS_CLOSE_SLACK_M`] and [`AS_CLOSE_SLACK_RAD`]): its first plan would otherwise stop at the
-/// edge of the goal's tolerance. Any other greedy plan is kept (the paper's behaviour).
+/// The greedy plan, or the lattice search's when that needs fewer pushes after merging and ends
+/// as close to the goal (within [`AS_CLOSE_SLACK_M`] and [`AS_CLOSE_SLACK_RAD`] of the greedy
+/// plan's end). Algorithm 3 takes the feasible direction nearest the goal at every step, so a
+/// goal between two faces' normals is reached by t_Δ steps that alternate between them, one push
+/// each (III-G merges only consecutive steps along one direction); the lattice search, bounded
+/// by the greedy plan's push count, takes such steps in runs when the rules allow it. Asked only
+/// for the goal's tolerance, its first plan would stop at the tolerance's edge; a greedy plan
+/// already in the fewest pushes the goal needs is kept without a search (the paper's behaviour).
 fn fewest_pushes(context: &PlanningContext<'_>, greedy: Plan, tolerance: &Tolerance) -> Plan {
     let config = context.config;
-    if config.max_graph_expansions == 0 || !is_staircase(&greedy) {
+    let (start, end, goal) = (&greedy.initial, &greedy.final_grasp, &greedy.goal);
+    let least = u32::from(!tolerance.position_reached(start, goal)) + u32::from(!tolerance.angle_reached(start.angle, goal.angle));
+    let pushes = u32::try_from(greedy.pushes.len()).unwrap_or(u32::MAX);
+    if config.max_graph_expansions == 0 || pushes <= least {
         return greedy;
     }
-    let (end, goal) = (&greedy.final_grasp, &greedy.goal);
     let as_close = Tolerance {
         position: ((end.contact - goal.contact).norm() + AS_CLOSE_SLACK_M).min(tolerance.position),
         angle: (wrap_angle(end.angle - goal.angle).abs() + AS_CLOSE_SLACK_RAD).min(tolerance.angle),
     };
-    let pushes = u32::try_from(greedy.pushes.len()).unwrap_or(u32::MAX);
-    let found = lattice_search(context, &greedy.initial, &greedy.goal, &as_close, config.max_graph_expansions, Some(pushes));
-    match found.plan.map(|sequences| plan_of(context.plane, greedy.initial, greedy.goal, sequences, SearchKind::Graph)) {
+    let found = lattice_search(context, start, goal, &as_close, config.max_graph_expansions, Some(pushes));
+    match found.plan.map(|sequences| plan_of(context.plane, *start, *goal, sequences, SearchKind::Graph)) {
         Some(graph) if graph.pushes.len() < greedy.pushes.len() => graph,
         _ => greedy,
     }
@@ -259,19 +259,6 @@ fn fewest_pushes(context: &PlanningContext<'_>, greedy: Plan, tolerance: &Tolera
 const AS_CLOSE_SLACK_M: f64 = 0.001;
 /// The same for the angle, radians.
 const AS_CLOSE_SLACK_RAD: f64 = 0.01;
-
-/// Whether two translation pushes of `plan` that are not consecutive share a direction.
-fn is_staircase(plan: &Plan) -> bool {
-    let directions: Vec<Vector2<f64>> = plan
-        .pushes
-        .iter()
-        .filter_map(|p| match p.motion {
-            PushMotion::Translation(t) => t.try_normalize(1e-12),
-            PushMotion::Rotation(_) => None,
-        })
-        .collect();
-    directions.iter().enumerate().any(|(i, a)| directions[i + 1..].iter().skip(1).any(|b| angle_between(a, b) < 1e-6))
-}
 
 /// Plans one request on a new planner (nothing kept): [`Planner::plan`].
 pub fn in_hand_path(request: &PlanRequest<'_>, config: &PlannerConfig) -> Result<Plan> {
