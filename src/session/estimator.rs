@@ -2,6 +2,7 @@
 //! to the fused object model by ICP from the expected object pose, fused into it, and turned into
 //! the grasp estimate c = <p, α> the planner starts from.
 
+use super::overlap_gate::overlap_gate;
 use super::hypotheses::{is_tight_fit, most_plausible};
 use super::object_view::object_view;
 use super::perception_config::PerceptionConfig;
@@ -225,7 +226,7 @@ impl GraspEstimator {
         for guess in guesses {
             let guess_target = (robot.fingertip_in_world * guess).inverse();
             for config in [icp, &local] {
-                let result = self.register_grasp(&view_world, target, &guess_target, config)?;
+                let result = overlap_gate(&self.config, &self.space, &view_world, self.register_grasp(&view_world, target, &guess_target, config)?);
                 tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, conditioning = result.conditioning, view = view_world.len(), coarse = config.coarse_stage, "registration from a guess");
                 results.push(result);
             }
@@ -251,6 +252,7 @@ impl GraspEstimator {
             for r in &found {
                 tracing::debug!(status = ?r.status, inlier_ratio = r.inlier_ratio, rmse = r.rmse, "plane search: a refined cell");
             }
+            let found: Vec<IcpResult> = found.into_iter().map(|r| overlap_gate(&self.config, &self.space, &view_world, r)).collect();
             let pool: Vec<IcpResult> = results.iter().chain(&found).copied().collect();
             if pool.iter().all(|r| r.inliers == 0) {
                 return Ok(Observation::Lost(format!(
@@ -293,6 +295,7 @@ impl GraspEstimator {
         let mut pool = vec![self.register_grasp(view_world, known, &stated_world.inverse(), &self.config.icp)?];
         let plane = (&self.plane.normal(), &contact);
         pool.extend(relocalise(view_world, known, &stated_world.inverse(), plane, &self.config.icp, &self.config.relocalise)?);
+        let pool: Vec<IcpResult> = pool.into_iter().map(|r| overlap_gate(&self.config, &self.space, view_world, r)).collect();
         let Some(result) = most_plausible(&pool, &stated_world) else {
             let why = pool.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no attempt".into(), |r| self.refusal(r));
             return Ok(Observation::Failed(format!(
@@ -324,8 +327,8 @@ impl GraspEstimator {
             IcpStatus::Converged => "converged".into(),
             IcpStatus::NotConverged => format!("NotConverged: still moving after {} iterations", r.iterations),
             IcpStatus::InsufficientOverlap => format!(
-                "InsufficientOverlap: {} points, {:.2} of the view, matched the model; {} and {:.2} needed",
-                r.inliers, r.inlier_ratio, icp.min_inliers, icp.min_inlier_ratio
+                "InsufficientOverlap: {} points, {:.2} of the view, matched the model; {} and {:.2} needed, or {:.2} of the points that land where earlier frames looked",
+                r.inliers, r.inlier_ratio, icp.min_inliers, self.config.min_view_overlap, self.config.min_seen_overlap
             ),
             IcpStatus::Degenerate => {
                 let what = r.weakest_motion.map_or("a motion".to_string(), |m| {
@@ -428,7 +431,7 @@ impl GraspEstimator {
 const TILTED_FIT: f64 = 0.7;
 
 /// The registration of the first view, which is exact by definition (it defines the model).
-fn exact_registration(points: usize) -> IcpResult {
+pub(super) fn exact_registration(points: usize) -> IcpResult {
     IcpResult {
         target_from_source: Pose::identity(),
         converged: true,

@@ -35,6 +35,7 @@ mod hypotheses;
 mod motion_gate;
 mod object_view;
 mod outcome;
+mod overlap_gate;
 mod perception_config;
 mod planning;
 mod push_effect;

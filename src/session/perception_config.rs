@@ -40,6 +40,12 @@ pub struct PerceptionConfig {
     /// confirm it.
     #[serde(skip)]
     pub motion_gate: MotionGate,
+    /// A registration matching less than this fraction of the view must pass the next test, and
+    /// one matching less than the ICP's floor (`icp.min_inlier_ratio`) is refused.
+    pub min_view_overlap: f64,
+    /// Of the view's points that a registration puts where earlier frames looked (on the model,
+    /// or in space they saw free), at least this fraction must match the model.
+    pub min_seen_overlap: f64,
     /// The expected push motion is scaled by each of these factors to make ICP's starting
     /// guesses (slip makes the real motion differ from the planned one); the best converged
     /// registration wins.
@@ -94,10 +100,13 @@ impl Default for PerceptionConfig {
             // Elongated round objects (a bottle's body) are weakly conditioned along their axis,
             // their ends still fix it: accept a lower conditioning than the library's default,
             // which still refuses a plane (≈ 2e-4).
-            // A view of the object after a push overlaps the fused model by more than half: in
-            // the default evaluation's 778 registrations every one that matched under half of
-            // the view (3) was over 10 mm or 0.1 rad wrong, and no right one did.
-            icp: IcpConfig { min_conditioning: 6e-4, min_inlier_ratio: 0.5, ..IcpConfig::default() },
+            icp: IcpConfig { min_conditioning: 6e-4, min_inlier_ratio: 0.3, ..IcpConfig::default() },
+            // In the default evaluation's 778 registrations every one that matched under half of
+            // the view (3) was over 10 mm or 0.1 rad wrong, and no right one did; after a turn
+            // of half a radian in one push right ones match 0.44-0.47 of it, the rest being
+            // surface no frame had seen.
+            min_view_overlap: 0.5,
+            min_seen_overlap: 0.9,
             icp_target: IcpTargetConfig::default(),
             fusion: FusionConfig::default(),
             relocalise: RelocaliseConfig::default(),
