@@ -2,7 +2,7 @@
 //! the simulated camera, written as a 16-bit PNG with its camera JSON and an object mask.
 
 use crate::support::repo_path;
-use inhand::perception::{write_depth_png, DepthFrame};
+use inhand::perception::{back_project, write_depth_png, DepthFrame};
 use inhand::scenario::Scenario;
 use inhand::session::{simulated_lab, DepthSource, Task};
 use inhand::sim::{CameraConfig, DepthCamera, KinectArtefacts, SurfaceLabel};
@@ -42,25 +42,49 @@ fn plan_runs_on_a_segmented_depth_frame_in_the_camera_frame() {
     let finger = object_to_camera.rotation * task.plane.direction_to_object(&inhand::geometry::unit_at(scenario.grasp.angle));
     let angle = inhand::geometry::angle_of(&plane.project_direction(&finger));
     let p = |q: Point3<f64>| format!("[{}, {}, {}]", q.x, q.y, q.z);
-    let toml = format!(
-        "name = \"bottle_from_depth\"\n[object]\ndepth = \"frame.png\"\nintrinsics = \"frame.json\"\nmask = \"mask.png\"\n\
-         [grasp]\ncontact = {}\nclosing_axis = [{}, {}, {}]\nangle = {angle}\n[goal]\ncontact = {}\nangle = {angle}\n",
-        p(contact), axis.x, axis.y, axis.z, p(goal)
-    );
-    let path = dir.path().join("scenario.toml");
-    std::fs::write(&path, toml).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_inhand")).args(["plan", "--scenario", path.to_str().unwrap(), "--json"]).output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{stderr} {}", String::from_utf8_lossy(&out.stdout));
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(json["feasible"], true);
-    let pushes = json["pushes"].as_array().unwrap();
-    assert_eq!(pushes.len(), 2, "along the bottle, then sideways, as on the full model: {json}");
-    let final_contact: Vec<f64> = serde_json::from_value(json["final_contact"].clone()).unwrap();
-    let goal_plane = plane.project(&goal);
-    assert!(((final_contact[0] - goal_plane.x).powi(2) + (final_contact[1] - goal_plane.y).powi(2)).sqrt() <= 0.02);
-    // The first push is at the bottle's −x end, seen in the depth image (camera frame).
-    let point: Vec<f64> = serde_json::from_value(pushes[0]["push_point"].clone()).unwrap();
+    let toml = |planner: &str| {
+        format!(
+            "name = \"bottle_from_depth\"\n[object]\ndepth = \"frame.png\"\nintrinsics = \"frame.json\"\nmask = \"mask.png\"\n\
+             [grasp]\ncontact = {}\nclosing_axis = [{}, {}, {}]\nangle = {angle}\n[goal]\ncontact = {}\nangle = {angle}\n{planner}",
+            p(contact), axis.x, axis.y, axis.z, p(goal)
+        )
+    };
+    let plan = |name: &str, planner: &str| -> serde_json::Value {
+        let path = dir.path().join(name);
+        std::fs::write(&path, toml(planner)).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_inhand")).args(["plan", "--scenario", path.to_str().unwrap(), "--json"]).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{stderr} {}", String::from_utf8_lossy(&out.stdout));
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(json["feasible"], true);
+        let final_contact: Vec<f64> = serde_json::from_value(json["final_contact"].clone()).unwrap();
+        let goal_plane = plane.project(&goal);
+        assert!(((final_contact[0] - goal_plane.x).powi(2) + (final_contact[1] - goal_plane.y).powi(2)).sqrt() <= 0.02);
+        json
+    };
+    let push_point = |push: &serde_json::Value| {
+        let point: Vec<f64> = serde_json::from_value(push["push_point"].clone()).unwrap();
+        Point3::new(point[0], point[1], point[2])
+    };
+
+    // The paper's greedy Algorithm 3 alone: along the bottle, then sideways, as on the full model,
+    // the first push at the bottle's −x end, seen in the depth image (camera frame).
+    let greedy = plan("greedy.toml", "[planner]\nmax_graph_expansions = 0\n");
+    let pushes = greedy["pushes"].as_array().unwrap();
+    assert_eq!(pushes.len(), 2, "along the bottle, then sideways, as on the full model: {greedy}");
     let end_in_camera = object_to_camera * Point3::new(-0.085, 0.0, 0.0);
-    assert!((Point3::new(point[0], point[1], point[2]) - end_in_camera).norm() < 0.03, "{point:?} vs {end_in_camera}");
+    assert!((push_point(&pushes[0]) - end_in_camera).norm() < 0.03, "{:?} vs {end_in_camera}", push_point(&pushes[0]));
+
+    // By default the lattice search finds the same end in fewer pushes, each at a point of the
+    // bottle the depth image shows.
+    let fewest = plan("fewest.toml", "");
+    let pushes = fewest["pushes"].as_array().unwrap();
+    assert_eq!((pushes.len(), fewest["search"].as_str()), (1, Some("graph")), "{fewest}");
+    let object: Vec<bool> = rendered.labels.iter().map(|l| *l == SurfaceLabel::Object).collect();
+    let seen = back_project(&rendered.frame, &rendered.frame.depth, Some(&object)).unwrap().expect("the bottle is in view");
+    for push in pushes {
+        let at = push_point(push);
+        let nearest = seen.points().iter().map(|q| (q - at).norm()).fold(f64::INFINITY, f64::min);
+        assert!(nearest < 0.006, "push point {at} is {nearest} m from the seen bottle");
+    }
 }
