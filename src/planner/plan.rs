@@ -7,7 +7,7 @@ use super::explain::{Explanation, SearchKind};
 use super::index::{IndexSettings, SliceIndex};
 use super::spacing;
 use super::path::{greedy_path, GreedyFailure};
-use super::search::{lattice_search, SearchResult};
+use super::search::{lattice_search, least_pushes, SearchResult};
 use super::slice::{goal_visibility, GoalVisibility, Slice};
 use super::observed::ObservedSpace;
 use super::{merge, Coverage, GoalContact, Plan, PlanRequest, PlanTask, PlannerConfig, Sequences};
@@ -239,9 +239,8 @@ impl Planner {
 fn fewest_pushes(context: &PlanningContext<'_>, greedy: Plan, tolerance: &Tolerance) -> Plan {
     let config = context.config;
     let (start, end, goal) = (&greedy.initial, &greedy.final_grasp, &greedy.goal);
-    let least = u32::from(!tolerance.position_reached(start, goal)) + u32::from(!tolerance.angle_reached(start.angle, goal.angle));
     let pushes = u32::try_from(greedy.pushes.len()).unwrap_or(u32::MAX);
-    if config.max_graph_expansions == 0 || pushes <= least {
+    if config.max_graph_expansions == 0 || pushes <= least_pushes(tolerance, start, goal) {
         return greedy;
     }
     let as_close = Tolerance {

@@ -230,6 +230,12 @@ pub(super) fn lattice_search(
     search.failed(expanded, true)
 }
 
+/// The fewest pushes that can take `grasp` to `goal`: one if the contact is not within the
+/// tolerance, one if the angle is not.
+pub(super) fn least_pushes(tolerance: &Tolerance, grasp: &PlanarGrasp, goal: &PlanarGrasp) -> u32 {
+    u32::from(!tolerance.position_reached(grasp, goal)) + u32::from(!tolerance.angle_reached(grasp.angle, goal.angle))
+}
+
 impl Search<'_, '_> {
     /// The result of a search that found no plan: where it came closest to the goal by pushes
     /// that each end nearer it ([`Search::nearest_by_nearing_pushes`]; node 0 is the start, and
@@ -303,8 +309,7 @@ impl Search<'_, '_> {
 
     /// The admissible estimate of the pushes left.
     fn pushes_left(&self, grasp: &PlanarGrasp) -> u32 {
-        u32::from(!self.tolerance.position_reached(grasp, &self.goal))
-            + u32::from(!self.tolerance.angle_reached(grasp.angle, self.goal.angle))
+        least_pushes(&self.tolerance, grasp, &self.goal)
     }
 
     fn enqueue(&mut self, priority: Cost, entry: Entry) {
