@@ -2,7 +2,7 @@
 //! to the fused object model by ICP from the expected object pose, fused into it, and turned into
 //! the grasp estimate c = <p, α> the planner starts from.
 
-use super::overlap_gate::overlap_gate;
+use super::overlap_gate::{overlap_gate, seen_overlap};
 use super::hypotheses::{is_tight_fit, most_plausible};
 use super::object_view::object_view;
 use super::perception_config::PerceptionConfig;
@@ -263,7 +263,7 @@ impl GraspEstimator {
             chosen = most_plausible(&pool, &expected_world);
         }
         let Some(result) = chosen else {
-            let why = results.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no guess".into(), |r| self.refusal(r));
+            let why = results.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no guess".into(), |r| self.refusal(r, &view_world));
             return Ok(Observation::Failed(format!("registration not trusted ({why}), nor found by a search of the sliding plane")));
         };
         if !plausible(&result) {
@@ -297,7 +297,7 @@ impl GraspEstimator {
         pool.extend(relocalise(view_world, known, &stated_world.inverse(), plane, &self.config.icp, &self.config.relocalise)?);
         let pool: Vec<IcpResult> = pool.into_iter().map(|r| overlap_gate(&self.config, &self.space, view_world, r)).collect();
         let Some(result) = most_plausible(&pool, &stated_world) else {
-            let why = pool.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no attempt".into(), |r| self.refusal(r));
+            let why = pool.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no attempt".into(), |r| self.refusal(r, view_world));
             return Ok(Observation::Failed(format!(
                 "the first view does not register to the known model ({why}), from the stated grasp nor by a search of the sliding plane"
             )));
@@ -320,16 +320,20 @@ impl GraspEstimator {
         Some(Observation::Unconfirmed(why))
     }
 
-    /// Why a registration is not trusted, in the sliding plane's terms.
-    fn refusal(&self, r: &IcpResult) -> String {
+    /// Why a registration of `view_world` is not trusted, in the sliding plane's terms.
+    fn refusal(&self, r: &IcpResult, view_world: &PointCloud) -> String {
         let icp = &self.config.icp;
         match r.status {
             IcpStatus::Converged => "converged".into(),
             IcpStatus::NotConverged => format!("NotConverged: still moving after {} iterations", r.iterations),
-            IcpStatus::InsufficientOverlap => format!(
-                "InsufficientOverlap: {} points, {:.2} of the view, matched the model; {} and {:.2} needed, or {:.2} of the points that land where earlier frames looked",
-                r.inliers, r.inlier_ratio, icp.min_inliers, self.config.min_view_overlap, self.config.min_seen_overlap
-            ),
+            IcpStatus::InsufficientOverlap => {
+                let seen = seen_overlap(&self.space, view_world, r)
+                    .map_or(String::new(), |seen| format!(" ({seen:.2} of its points that land where earlier frames looked)"));
+                format!(
+                    "InsufficientOverlap: {} points, {:.2} of the view{seen}, matched the model; {} and {:.2} of the view needed, or {:.2} of those points",
+                    r.inliers, r.inlier_ratio, icp.min_inliers, self.config.min_view_overlap, self.config.min_seen_overlap
+                )
+            }
             IcpStatus::Degenerate => {
                 let what = r.weakest_motion.map_or("a motion".to_string(), |m| {
                     let turn = Vector3::new(m[0], m[1], m[2]).dot(&self.plane.normal()) * r.span_m;
@@ -458,16 +462,17 @@ mod tests {
         let plane = SlidingPlane::new(Point3::origin(), &Vector3::z()).expect("a plane");
         let (ex, _) = plane.axes();
         let estimator = GraspEstimator::new(PerceptionConfig::default(), plane).expect("a valid configuration");
+        let view = PointCloud::new(vec![Point3::origin()], None).expect("a cloud");
         let mut result = exact_registration(400);
         result.status = IcpStatus::Degenerate;
         result.conditioning = 1e-5;
         result.weakest_motion = Some(Vector6::new(0.0, 0.0, 0.0, ex.x, ex.y, ex.z));
-        let why = estimator.refusal(&result);
+        let why = estimator.refusal(&result, &view);
         assert!(why.contains("the slide along (+1.00, +0.00) in the sliding plane"), "{why}");
         result.weakest_motion = Some(Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0));
-        assert!(estimator.refusal(&result).contains("the turn about the closing axis"));
+        assert!(estimator.refusal(&result, &view).contains("the turn about the closing axis"));
         result.status = IcpStatus::InsufficientOverlap;
         result.inlier_ratio = 0.2;
-        assert!(estimator.refusal(&result).contains("0.20 of the view"), "{}", estimator.refusal(&result));
+        assert!(estimator.refusal(&result, &view).contains("0.20 of the view"), "{}", estimator.refusal(&result, &view));
     }
 }

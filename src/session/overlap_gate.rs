@@ -27,7 +27,7 @@ pub(super) fn overlap_gate(config: &PerceptionConfig, space: &DepthViewSpace, vi
 
 /// The fraction of the view's points that the registration puts where earlier frames looked
 /// (on the model or in space they saw free) that match the model; `None` before any frame.
-fn seen_overlap(space: &DepthViewSpace, view_world: &PointCloud, result: &IcpResult) -> Option<f64> {
+pub(super) fn seen_overlap(space: &DepthViewSpace, view_world: &PointCloud, result: &IcpResult) -> Option<f64> {
     if space.views() == 0 {
         return None;
     }
