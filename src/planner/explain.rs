@@ -130,6 +130,8 @@ pub enum SearchKind {
     Greedy,
     /// The lattice search run when the greedy fails.
     Graph,
+    /// What a closed loop had left of its previous plan, re-anchored (module `continuation`).
+    Continued,
 }
 
 impl SearchKind {
@@ -138,6 +140,7 @@ impl SearchKind {
         match self {
             SearchKind::Greedy => "greedy",
             SearchKind::Graph => "graph",
+            SearchKind::Continued => "continued",
         }
     }
 }
@@ -227,6 +230,8 @@ impl Explanation {
             self.candidate_counts().iter().map(|(rule, count)| format!("{} {count}", rule.name())).collect();
         let search = match self.search {
             SearchKind::Greedy => "greedy search".to_string(),
+            // (Not an explanation's search: a continuation that fails gives way to a new plan.)
+            SearchKind::Continued => "the previous plan continued".to_string(),
             SearchKind::Graph if self.exhausted => {
                 format!("graph search exhausted after {} configurations", self.nodes_expanded)
             }

@@ -12,6 +12,7 @@
 //! | `reconfigure` | Algorithms 1 and 2 |
 //! | `path` | Algorithm 3 (greedy) |
 //! | `search` | the lattice search when the greedy fails (complete at t_Δ and r_Δ) |
+//! | `continuation` | a closed loop's previous plan, re-anchored on the new estimate and checked again |
 //! | `explain` | why no plan: each candidate at the end of the search and the rule that rejected it |
 //! | `admissible` | the caller's predicate on a push (the pushing arm's reach) |
 //! | `observed` | what the camera saw of the space around a partial view (III-D's unseen space) |
@@ -27,6 +28,7 @@ mod admissible;
 mod cell_normals;
 mod config;
 mod context;
+mod continuation;
 mod explain;
 pub mod finger;
 mod grid;
@@ -45,6 +47,7 @@ mod surface;
 pub use admissible::{CandidatePush, PushAdmissibility};
 pub use config::PlannerConfig;
 pub use context::PlanningContext;
+pub use continuation::Continuation;
 pub use observed::ObservedSpace;
 pub use explain::{CandidateMotion, Explanation, RejectedCandidate, Rejection, Rule, RuleCounts, SearchKind};
 pub use plan::{in_hand_path, IndexCounters, Planner};

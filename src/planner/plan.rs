@@ -3,6 +3,7 @@
 //! explanation when both do).
 
 use super::context::PlanningContext;
+use super::continuation::{continued, Continuation};
 use super::explain::{Explanation, SearchKind};
 use super::index::{IndexSettings, SliceIndex};
 use super::spacing;
@@ -178,6 +179,14 @@ impl Planner {
     /// an invisible one is assumed to lie on the plane, free of obstacles, in a partial view, and
     /// is off the object of a full model), then the greedy lines 6-29, then the lattice search.
     pub fn plan(&mut self, task: &PlanTask<'_>) -> Result<Plan> {
+        self.plan_continuing(task, None)
+    }
+
+    /// [`Planner::plan`], holding on to what a closed loop has left of its previous plan: when
+    /// `continuation`, re-anchored on `task.initial` (module `continuation`), passes every rule,
+    /// it is the plan (`"search": "continued"`) unless the greedy Algorithm 3 plans in as few
+    /// pushes or the lattice search in fewer (bounded by the continuation's count).
+    pub fn plan_continuing(&mut self, task: &PlanTask<'_>, continuation: Option<&Continuation>) -> Result<Plan> {
         task.validate()?;
         let plane = SlidingPlane::new(task.initial.contact, &task.initial.closing_axis)?;
         let tolerance = task.tolerance.unwrap_or_else(|| Tolerance::from_paper(self.config.delta, self.config.r_delta));
@@ -213,18 +222,47 @@ impl Planner {
         let context = PlanningContext::new(slice, plane, &config, task.admissibility);
         let goal = PlanarGrasp::new(goal_plane, task.goal.angle);
         let initial = PlanarGrasp::new(Vector2::zeros(), task.initial.angle);
-        let greedy = match greedy_path(&context, &initial, &goal, &tolerance) {
-            Ok(sequences) => return Ok(fewest_pushes(&context, plan_of(plane, initial, goal, sequences, SearchKind::Greedy), &tolerance)),
-            Err(failure) => failure,
+        let held = continuation.map(|continuation| continued(&context, &initial, &goal, &tolerance, continuation));
+        let held = match held {
+            None => return new_plan(&context, &initial, &goal, &tolerance, None),
+            Some(Err(why)) => {
+                tracing::debug!("the previous plan is not continued: {why}");
+                return new_plan(&context, &initial, &goal, &tolerance, None);
+            }
+            Some(Ok(sequences)) => plan_of(plane, initial, goal, sequences, SearchKind::Continued),
         };
-        if config.max_graph_expansions == 0 {
-            return Err(no_plan(&context, &initial, &goal, greedy, None));
+        // The paper's greedy plan is kept in as many pushes; a search's only in fewer.
+        let pushes = u32::try_from(held.pushes.len()).unwrap_or(u32::MAX);
+        match new_plan(&context, &initial, &goal, &tolerance, Some(pushes)) {
+            Ok(fresh) if fresh.pushes.len() < held.pushes.len() => Ok(fresh),
+            Ok(fresh) if fresh.search == SearchKind::Greedy && fresh.pushes.len() == held.pushes.len() => Ok(fresh),
+            _ => Ok(held),
         }
-        let found = lattice_search(&context, &initial, &goal, &tolerance, config.max_graph_expansions, None);
-        match found.plan {
-            Some(sequences) => Ok(plan_of(plane, initial, goal, sequences, SearchKind::Graph)),
-            None => Err(no_plan(&context, &initial, &goal, greedy, Some(found))),
-        }
+    }
+}
+
+/// A plan from `initial` to `goal` by the paper's greedy Algorithm 3 (in fewer pushes by the
+/// lattice search when it can), or by the lattice search when the greedy fails, in fewer than
+/// `push_bound` pushes when one is given (the search stops there).
+fn new_plan(
+    context: &PlanningContext<'_>,
+    initial: &PlanarGrasp,
+    goal: &PlanarGrasp,
+    tolerance: &Tolerance,
+    push_bound: Option<u32>,
+) -> Result<Plan> {
+    let (plane, initial, goal) = (context.plane, *initial, *goal);
+    let greedy = match greedy_path(context, &initial, &goal, tolerance) {
+        Ok(sequences) => return Ok(fewest_pushes(context, plan_of(plane, initial, goal, sequences, SearchKind::Greedy), tolerance)),
+        Err(failure) => failure,
+    };
+    if context.config.max_graph_expansions == 0 {
+        return Err(no_plan(context, &initial, &goal, greedy, None));
+    }
+    let found = lattice_search(context, &initial, &goal, tolerance, context.config.max_graph_expansions, push_bound);
+    match found.plan {
+        Some(sequences) => Ok(plan_of(plane, initial, goal, sequences, SearchKind::Graph)),
+        None => Err(no_plan(context, &initial, &goal, greedy, Some(found))),
     }
 }
 

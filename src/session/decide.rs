@@ -8,7 +8,7 @@ use crate::control::{DualArmModel, JointVector, RobotConfig};
 use crate::geometry::{Pose, Tolerance};
 use crate::perception::GraspEstimate;
 use super::reach::ArmReach;
-use crate::planner::{Plan, PlanTask, Planner, Push, PushMotion};
+use crate::planner::{Continuation, Plan, PlanTask, Planner, Push, PushMotion};
 use crate::record::Verdict;
 use crate::{Error, Infeasible, Result};
 use nalgebra::{Point3, Vector2};
@@ -44,13 +44,15 @@ pub(super) struct ArmState<'a> {
 
 /// Plans from the grasp `object_in_fingertip` to the task's goal with the session's planner
 /// (the loop's settings, [`loop_planner`]), the pushing arm's side, and its reach from `arms`'
-/// joint state as the planner's admissibility predicate.
+/// joint state as the planner's admissibility predicate, holding on to what is left of the
+/// previous plan when it still works ([`Planner::plan_continuing`]).
 pub(super) fn replan(
     task: &Task,
     planner: &mut Planner,
     object_in_fingertip: &Pose,
     tolerance: Tolerance,
     arms: &ArmState<'_>,
+    continuation: Option<&Continuation>,
 ) -> Result<std::result::Result<Plan, Refused>> {
     let pusher_side = pusher_side_object(arms.model, arms.robot, &arms.joints, arms.fingers, object_in_fingertip);
     let reach = ArmReach::new(arms.model, arms.robot, &arms.joints, arms.fingers, arms.avoid);
@@ -63,9 +65,14 @@ pub(super) fn replan(
         admissibility: Some(&reach),
     };
     let points = planner.cloud().len();
-    let planned = planner.plan(&plan_task);
+    let planned = planner.plan_continuing(&plan_task, continuation);
     match &planned {
-        Ok(plan) => tracing::info!(pushes = plan.pushes.len(), points, search = plan.search.name(), "planned"),
+        Ok(plan) => {
+            tracing::info!(pushes = plan.pushes.len(), points, search = plan.search.name(), "planned");
+            for push in &plan.pushes {
+                tracing::debug!(before = ?(push.before.contact.x, push.before.contact.y, push.before.angle), "planned {:?}", push.motion);
+            }
+        }
         Err(e) => {
             tracing::info!(points, "no plan: {e}");
             // The candidates one by one at `-vv` (the JSON of `inhand plan` carries them too).
@@ -102,7 +109,7 @@ pub fn plans_from(arms: &dyn crate::control::DualArm, robot: &RobotConfig, task:
     let fingers = [arms.finger_position(Arm::Left), arms.finger_position(Arm::Right)];
     let state = ArmState { model: &model, robot, joints: arms.joint_positions(), fingers, avoid: &[] };
     let tolerance = uncertain_tolerance(&SessionConfig::default(), task, 0.0, 0.0);
-    Ok(replan(task, planner, &task.initial_object_in_fingertip, tolerance, &state)?.is_ok())
+    Ok(replan(task, planner, &task.initial_object_in_fingertip, tolerance, &state, None)?.is_ok())
 }
 
 /// The decision of a push towards a goal that no plan on the fused model reaches yet (`why`:
@@ -207,6 +214,13 @@ pub(super) fn closed_loop_step(config: &SessionConfig, push: &Push) -> Push {
         }
         _ => *push,
     }
+}
+
+/// What the loop holds on to of `plan` once (the closed-loop step of) its first push was
+/// executed.
+pub(super) fn continuation_after(config: &SessionConfig, plan: &Plan) -> Option<Continuation> {
+    let executed = closed_loop_step(config, plan.pushes.first()?);
+    Continuation::after_first_push(plan, &executed)
 }
 
 /// After executing (the closed-loop step of) `plan`'s first push from `object_in_fingertip`: the

@@ -70,6 +70,7 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
     let mut expected = task.initial_object_in_fingertip;
     let mut guesses = vec![expected];
     let mut held_after_look = None;
+    let mut continuation = None;
     let mut steps = Vec::new();
     for record in &recording.steps {
         for frame in recording.frames.iter().filter(|f| f.step == record.step) {
@@ -100,7 +101,7 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
                 let avoid: Vec<Point3<f64>> = record.avoided.iter().map(|p| Point3::from(*p)).collect();
                 let arms = decide::ArmState { model: &model, robot, joints, fingers, avoid: &avoid };
                 let tolerance = decide::stop_tolerance(&config, &task, &estimate.grasp);
-                let replanned = match decide::replan(&task, planning.planner()?, &object_in_fingertip, tolerance, &arms)? {
+                let replanned = match decide::replan(&task, planning.planner()?, &object_in_fingertip, tolerance, &arms, continuation.as_ref())? {
                     Ok(plan) => Some(plan),
                     Err(refused) if record.decision.starts_with(decide::PROGRESS_DECISION) => refused.progress,
                     Err(_) => None,
@@ -110,6 +111,8 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
                     replayed.plan_matches = plan.pushes.len() == recorded_plan.pushes.len();
                     if record.push.as_ref().is_some_and(|p| p.executed) && !plan.pushes.is_empty() {
                         (expected, guesses) = decide::guesses_after(&config, &object_in_fingertip, &plan);
+                        // The open loop plans anew each time (it has no new estimate to anchor on).
+                        continuation = if info.open_loop { None } else { decide::continuation_after(&config, &plan) };
                     }
                 }
             }

@@ -77,6 +77,7 @@ pub fn run_session(
         view_turns: 0,
         view_offset: 0.0,
         held_after_look: None,
+        continuation: None,
         checks: outcome::TruthChecks::default(),
     };
     let result = session.run(info.seed);
@@ -119,6 +120,8 @@ struct Session<'a> {
     view_offset: f64,
     /// After a look: the estimate the next view is fused at (the grasp was not touched).
     held_after_look: Option<GraspEstimate>,
+    /// What is left of the last executed plan, for the next re-plan to hold on to.
+    continuation: Option<crate::planner::Continuation>,
     /// The registered estimates and the views, checked against the truth.
     checks: outcome::TruthChecks,
 }
@@ -212,6 +215,7 @@ impl Session<'_> {
                 return Ok(Verdict::NoPlan);
             }
             (expected, guesses) = decide::guesses_after(self.config, &object_in_fingertip, &plan);
+            self.continuation = decide::continuation_after(self.config, &plan);
         }
     }
 
@@ -350,7 +354,8 @@ impl Session<'_> {
         let (joints, fingers) = self.joint_state();
         let arms = decide::ArmState { model: &self.model, robot: self.robot_config, joints, fingers, avoid };
         let tolerance = decide::stop_tolerance(self.config, self.task, estimate);
-        decide::replan(self.task, self.planning.planner()?, object_in_fingertip, tolerance, &arms)
+        // (Only the closed loop sets a continuation.)
+        decide::replan(self.task, self.planning.planner()?, object_in_fingertip, tolerance, &arms, self.continuation.as_ref())
     }
 
     /// Look before planning (perceived models only): turns the held object to the next view of
@@ -468,14 +473,10 @@ impl Session<'_> {
         avoided: &[Point3<f64>],
     ) -> Result<()> {
         match estimate {
-            Some(e) => tracing::info!(
-                step = self.step,
-                time = self.clock,
-                "estimate ({:+.4}, {:+.4}) {:+.3} rad: {decision}",
-                e.grasp.grasp.contact.x,
-                e.grasp.grasp.contact.y,
-                e.grasp.grasp.angle
-            ),
+            Some(e) => {
+                let (p, angle) = (e.grasp.grasp.contact, e.grasp.grasp.angle);
+                tracing::info!(step = self.step, time = self.clock, "estimate ({:+.4}, {:+.4}) {angle:+.3} rad: {decision}", p.x, p.y);
+            }
             None => tracing::info!(step = self.step, time = self.clock, "{decision}"),
         }
         let record = StepRecord {

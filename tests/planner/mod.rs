@@ -1,6 +1,7 @@
 //! The planner of section III, end to end.
 
 mod check;
+mod continuation;
 mod flat_tools;
 mod observed;
 mod oracle;
