@@ -73,7 +73,7 @@ impl<'a> ArmReach<'a> {
             fingertip_in_world,
             pusher_in_fingertip: fingertip_in_world.inv_mul(&pusher_in_world),
             avoid,
-            ik: IkConfig::default(),
+            ik: IkConfig::screening(),
             answers: RefCell::new(HashMap::new()),
             approaches: RefCell::new(HashMap::new()),
         }

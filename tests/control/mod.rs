@@ -3,6 +3,7 @@
 
 mod backend;
 mod ects;
+mod ik;
 mod kinematics;
 mod primitive;
 mod urdf;
