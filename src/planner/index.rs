@@ -362,6 +362,11 @@ impl SliceIndex {
         self.min_height[c]
     }
 
+    /// The lowest canonical height of each cell, row-major.
+    pub(super) fn min_heights(&self) -> &[f64] {
+        &self.min_height
+    }
+
     /// Whether any point projects into a cell.
     pub(super) fn has_data(&self, c: usize) -> bool {
         self.has_data[c]

@@ -185,7 +185,12 @@ impl<'a> Slice<'a> {
     }
 
     fn obstacle_cell(&self, c: usize) -> bool {
-        self.index.min_height(c) - self.base_height < -self.epsilon
+        self.obstacle_height(self.index.min_height(c))
+    }
+
+    /// Whether a cell whose lowest point is at `min_height` stands above the sliding area.
+    fn obstacle_height(&self, min_height: f64) -> bool {
+        min_height - self.base_height < -self.epsilon
     }
 
     /// Whether the object stands above the sliding area at `p` (it would hit the finger).
@@ -264,10 +269,14 @@ impl<'a> Slice<'a> {
         let stride = grid.width() + 1;
         let sums = self.obstacle_sums.get_or_init(|| {
             let mut sums = vec![0u32; stride * (grid.height() + 1)];
-            for j in 0..grid.height() {
-                for i in 0..grid.width() {
-                    let here = u32::from(self.obstacle_cell(j * grid.width() + i));
-                    sums[(j + 1) * stride + i + 1] = here + sums[j * stride + i + 1] + sums[(j + 1) * stride + i] - sums[j * stride + i];
+            // Row by row: the row's running count on top of the row above.
+            for (j, heights) in self.index.min_heights().chunks_exact(grid.width()).enumerate() {
+                let (above, below) = sums.split_at_mut((j + 1) * stride);
+                let (previous, row) = (&above[j * stride..], &mut below[..stride]);
+                let mut run = 0;
+                for (i, &height) in heights.iter().enumerate() {
+                    run += u32::from(self.obstacle_height(height));
+                    row[i + 1] = previous[i + 1] + run;
                 }
             }
             sums
