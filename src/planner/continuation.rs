@@ -23,6 +23,10 @@ use nalgebra::{Matrix2, Point3, Vector2, Vector3};
 /// Closing axes further apart than this (radians) are different grasps: nothing is continued.
 const SAME_AXIS_RAD: f64 = 0.1;
 
+/// Directions closer than this (radians) are one: a first motion left along the executed
+/// translation's direction finishes it already.
+const SAME_DIRECTION_RAD: f64 = 0.1;
+
 /// Translation directions whose 2×2 scatter has a determinant below this are one direction for
 /// the correction (an angle under about 13° between two of them).
 const DISTINCT_DIRECTIONS: f64 = 0.05;
@@ -93,7 +97,7 @@ impl Continuation {
         let (resume_at, direction) = self.resume?;
         let u = plane.project_direction(&direction).try_normalize(NEGLIGIBLE)?;
         if let Some(PushMotion::Translation(t)) = motions.first()
-            && angle_between(t, &u) < SAME_AXIS_RAD
+            && angle_between(t, &u) < SAME_DIRECTION_RAD
         {
             return None;
         }
