@@ -174,21 +174,17 @@ pub(super) fn continued(
         re_anchored(motions, from, &target, goal, tolerance).ok_or(Discontinued::TurnsBack)
     };
     let held = anchor(initial, motions.clone()).and_then(|anchored| checked(context, initial, &anchored));
-    let sequences = match (held, continuation.finishing(&context.plane, &motions)) {
-        (Ok(sequences), _) => sequences,
+    let sequences = match held {
+        Ok(sequences) => sequences,
         // The first push fell short and what is left does not work from there: finish it first.
-        (Err(_), Some(finish)) => {
+        Err(why) => {
+            let finish = continuation.finishing(&context.plane, &motions).ok_or(why)?;
             let mut anchored = anchor(&PlanarGrasp::new(initial.contact + finish, initial.angle), motions)?;
             anchored.insert(0, PushMotion::Translation(finish));
             checked(context, initial, &anchored)?
         }
-        (Err(why), None) => return Err(why),
     };
-    let end = PlanarGrasp::new(
-        initial.contact + sequences.translations.iter().sum::<Vector2<f64>>(),
-        initial.angle + sequences.rotations.iter().sum::<f64>(),
-    );
-    if !tolerance.reached(&end, goal) {
+    if !tolerance.reached(&sequences.end(initial), goal) {
         return Err(Discontinued::EndsOff);
     }
     Ok(sequences)

@@ -232,3 +232,13 @@ struct Sequences {
     rotation_pushes: Vec<Option<PushPoint>>,
     iterations: usize,
 }
+
+impl Sequences {
+    /// Where T and R take `initial`.
+    fn end(&self, initial: &PlanarGrasp) -> PlanarGrasp {
+        PlanarGrasp::new(
+            initial.contact + self.translations.iter().sum::<Vector2<f64>>(),
+            initial.angle + self.rotations.iter().sum::<f64>(),
+        )
+    }
+}

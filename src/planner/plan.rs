@@ -253,7 +253,10 @@ fn new_plan(
 ) -> Result<Plan> {
     let (plane, initial, goal) = (context.plane, *initial, *goal);
     let greedy = match greedy_path(context, &initial, &goal, tolerance) {
-        Ok(sequences) => return Ok(fewest_pushes(context, plan_of(plane, initial, goal, sequences, SearchKind::Greedy), tolerance)),
+        Ok(sequences) => {
+            let greedy = plan_of(plane, initial, goal, sequences, SearchKind::Greedy);
+            return Ok(fewest_pushes(context, greedy, tolerance, push_bound));
+        }
         Err(failure) => failure,
     };
     if context.config.max_graph_expansions == 0 {
@@ -274,18 +277,20 @@ fn new_plan(
 /// by the greedy plan's push count, takes such steps in runs when the rules allow it. Asked only
 /// for the goal's tolerance, its first plan would stop at the tolerance's edge; a greedy plan
 /// already in the fewest pushes the goal needs is kept without a search (the paper's behaviour).
-fn fewest_pushes(context: &PlanningContext<'_>, greedy: Plan, tolerance: &Tolerance) -> Plan {
+/// With `push_bound`, the search looks only for plans in fewer pushes than that too.
+fn fewest_pushes(context: &PlanningContext<'_>, greedy: Plan, tolerance: &Tolerance, push_bound: Option<u32>) -> Plan {
     let config = context.config;
     let (start, end, goal) = (&greedy.initial, &greedy.final_grasp, &greedy.goal);
     let pushes = u32::try_from(greedy.pushes.len()).unwrap_or(u32::MAX);
-    if config.max_graph_expansions == 0 || pushes <= least_pushes(tolerance, start, goal) {
+    let bound = push_bound.map_or(pushes, |bound| bound.min(pushes));
+    if config.max_graph_expansions == 0 || bound <= least_pushes(tolerance, start, goal) {
         return greedy;
     }
     let as_close = Tolerance {
         position: ((end.contact - goal.contact).norm() + AS_CLOSE_SLACK_M).min(tolerance.position),
         angle: (wrap_angle(end.angle - goal.angle).abs() + AS_CLOSE_SLACK_RAD).min(tolerance.angle),
     };
-    let found = lattice_search(context, start, goal, &as_close, config.max_graph_expansions, Some(pushes));
+    let found = lattice_search(context, start, goal, &as_close, config.max_graph_expansions, Some(bound));
     match found.plan.map(|sequences| plan_of(context.plane, *start, *goal, sequences, SearchKind::Graph)) {
         Some(graph) if graph.pushes.len() < greedy.pushes.len() => graph,
         _ => greedy,
@@ -304,8 +309,7 @@ pub fn in_hand_path(request: &PlanRequest<'_>, config: &PlannerConfig) -> Result
 }
 
 fn plan_of(plane: SlidingPlane, initial: PlanarGrasp, goal: PlanarGrasp, sequences: Sequences, search: SearchKind) -> Plan {
-    let contact = sequences.translations.iter().sum::<Vector2<f64>>();
-    let angle = initial.angle + sequences.rotations.iter().sum::<f64>();
+    let final_grasp = sequences.end(&initial);
     let pushes = merge::executable_pushes(
         &initial,
         &sequences.translations,
@@ -322,7 +326,7 @@ fn plan_of(plane: SlidingPlane, initial: PlanarGrasp, goal: PlanarGrasp, sequenc
         translation_pushes: sequences.translation_pushes,
         rotation_pushes: sequences.rotation_pushes,
         pushes,
-        final_grasp: PlanarGrasp::new(contact, angle),
+        final_grasp,
         iterations: sequences.iterations,
         search,
     }
