@@ -127,6 +127,8 @@ fn run_from_json(run: &Value) -> std::result::Result<(RunKey, std::result::Resul
     if verdict == "error" {
         return Ok((key, Err(text("error")?.to_string())));
     }
+    // Fields added after the first runs were recorded: absent reads as empty.
+    let numbers = |field: &str| -> Vec<f64> { run[field].as_array().map_or_else(Vec::new, |values| values.iter().filter_map(|v| v.as_f64()).collect()) };
     let usize_of = |field: &str| count(field).and_then(|n| usize::try_from(n).map_err(|e| e.to_string()));
     let outcome = SessionOutcome {
         success: run["success"].as_bool().ok_or("no `success`")?,
@@ -142,7 +144,9 @@ fn run_from_json(run: &Value) -> std::result::Result<(RunKey, std::result::Resul
             checked: usize_of("estimates_checked").unwrap_or(0),
             covered: usize_of("estimates_covered").unwrap_or(0),
         },
-        robot_point_fractions: run["robot_point_fractions"].as_array().map_or_else(Vec::new, |values| values.iter().filter_map(|v| v.as_f64()).collect()),
+        robot_point_fractions: numbers("robot_point_fractions"),
+        registered_errors_m: numbers("registered_errors_m"),
+        registered_errors_rad: numbers("registered_errors_rad"),
     };
     Ok((key, Ok(outcome)))
 }

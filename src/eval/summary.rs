@@ -43,6 +43,23 @@ pub struct ModeStats {
     /// Frames with an object view (over the runs), and the median and 95th percentile of the
     /// fraction of a view's points that showed the robot (the simulator's labels).
     pub robot_points: RobotPointStats,
+    /// How far the registered estimates were from the truth, over the runs.
+    pub estimate_errors: EstimateErrorStats,
+}
+
+/// The registered estimates' errors against the simulator's truth, over a set of runs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct EstimateErrorStats {
+    /// Estimates counted.
+    pub estimates: usize,
+    /// Median contact error, metres (`None` without estimates) ...
+    pub median_m: Option<f64>,
+    /// ... and its 95th percentile.
+    pub p95_m: Option<f64>,
+    /// Median angle error, radians ...
+    pub median_rad: Option<f64>,
+    /// ... and its 95th percentile.
+    pub p95_rad: Option<f64>,
 }
 
 /// How much of the robot the object's views kept, over the frames of a set of runs.
@@ -97,6 +114,17 @@ impl ModeStats {
             robot_points: {
                 let fractions: Vec<f64> = outcomes.iter().flat_map(|o| o.robot_point_fractions.iter().copied()).collect();
                 RobotPointStats { frames: fractions.len(), median: percentile(&fractions, 0.5), p95: percentile(&fractions, 0.95) }
+            },
+            estimate_errors: {
+                let position: Vec<f64> = outcomes.iter().flat_map(|o| o.registered_errors_m.iter().copied()).collect();
+                let angle: Vec<f64> = outcomes.iter().flat_map(|o| o.registered_errors_rad.iter().copied()).collect();
+                EstimateErrorStats {
+                    estimates: position.len(),
+                    median_m: percentile(&position, 0.5),
+                    p95_m: percentile(&position, 0.95),
+                    median_rad: percentile(&angle, 0.5),
+                    p95_rad: percentile(&angle, 0.95),
+                }
             },
         }
     }
@@ -180,6 +208,9 @@ mod tests {
             calibration: EstimateCalibration { checked: 4, covered: if success { 4 } else { 3 } },
             // Two frames each: none of the robot, and a hundredth of it when the run failed.
             robot_point_fractions: vec![0.0, if success { 0.0 } else { 0.01 }],
+            // Two estimates each: a millimetre and a milliradian off, and more when it failed.
+            registered_errors_m: vec![0.001, if success { 0.001 } else { 0.005 }],
+            registered_errors_rad: vec![0.001, if success { 0.002 } else { 0.02 }],
         });
         RunRecord { spec, outcome, why: None }
     }
@@ -212,6 +243,10 @@ mod tests {
         // Closed loop: four frames, all clean; open loop: one of four with robot points.
         assert_eq!(closed.robot_points, RobotPointStats { frames: 4, median: Some(0.0), p95: Some(0.0) });
         assert_eq!(open.robot_points, RobotPointStats { frames: 4, median: Some(0.0), p95: Some(0.01) });
+        // Closed loop: four estimates of two successes; open loop: two of a failure, two of a success.
+        let expected = |estimates, p95_m, median_rad, p95_rad| EstimateErrorStats { estimates, median_m: Some(0.001), p95_m: Some(p95_m), median_rad: Some(median_rad), p95_rad: Some(p95_rad) };
+        assert_eq!(closed.estimate_errors, expected(4, 0.001, 0.001, 0.002));
+        assert_eq!(open.estimate_errors, expected(4, 0.005, 0.001, 0.02));
         let a = &summary.objects[0].modes;
         assert_eq!((a[0].successes, a[0].runs, a[1].successes, a[1].runs), (2, 2, 0, 1));
         let slip_03 = &summary.slips[1];

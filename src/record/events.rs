@@ -250,6 +250,14 @@ pub struct SessionOutcome {
     /// read from pixels the simulator drew the robot in (empty without a simulator).
     #[serde(default)]
     pub robot_point_fractions: Vec<f64>,
+    /// Each registered estimate's error against the simulator's truth, in order (the trusted
+    /// estimates; not a first view that defined the model): the in-plane contact distance,
+    /// metres ...
+    #[serde(default)]
+    pub registered_errors_m: Vec<f64>,
+    /// ... and |wrap(α − α_true)|, radians.
+    #[serde(default)]
+    pub registered_errors_rad: Vec<f64>,
 }
 
 /// The registered estimates of a session (trusted; a first view only when it was registered to a
@@ -281,6 +289,8 @@ impl SessionOutcome {
             "estimates_checked": self.calibration.checked,
             "estimates_covered": self.calibration.covered,
             "robot_point_fractions": self.robot_point_fractions,
+            "registered_errors_m": self.registered_errors_m,
+            "registered_errors_rad": self.registered_errors_rad,
         })
     }
 }

@@ -290,6 +290,8 @@ impl Ros2Message for SessionOutcome {
         write_count(w, self.calibration.checked);
         write_count(w, self.calibration.covered);
         w.f64_sequence(&self.robot_point_fractions);
+        w.f64_sequence(&self.registered_errors_m);
+        w.f64_sequence(&self.registered_errors_rad);
     }
     fn read_fields(r: &mut CdrReader<'_>) -> CdrResult<Self> {
         Ok(Self {
@@ -313,6 +315,9 @@ impl Ros2Message for SessionOutcome {
             },
             // Recordings made before the robot's points were counted end here.
             robot_point_fractions: if r.at_end() { Vec::new() } else { r.f64_sequence()? },
+            // Recordings made before the estimates' errors were kept end here.
+            registered_errors_m: if r.at_end() { Vec::new() } else { r.f64_sequence()? },
+            registered_errors_rad: if r.at_end() { Vec::new() } else { r.f64_sequence()? },
         })
     }
 }
@@ -390,6 +395,8 @@ mod tests {
                 verdict,
                 calibration: EstimateCalibration { checked: 5, covered: 4 },
                 robot_point_fractions: vec![0.0, 0.1 + 0.2, 1e-300],
+                registered_errors_m: vec![1e-3 / 3.0, 0.0, 2e-4, 5e-3, 1e-300],
+                registered_errors_rad: vec![0.01 / 7.0, 0.0, 3e-4, 1e-3, 0.2],
             };
             assert_eq!(SessionOutcome::from_cdr(&outcome.to_cdr()), Ok(outcome));
         }
@@ -422,6 +429,7 @@ mod tests {
         let outcome = older(true);
         assert_eq!(outcome.calibration, EstimateCalibration { checked: 5, covered: 4 });
         assert!(outcome.robot_point_fractions.is_empty());
+        assert!(outcome.registered_errors_m.is_empty() && outcome.registered_errors_rad.is_empty());
     }
 
     #[test]

@@ -29,13 +29,20 @@ pub(super) struct TruthChecks {
     pub calibration: EstimateCalibration,
     /// Per segmented frame, the fraction of the object's view that showed the robot.
     pub robot_point_fractions: Vec<f64>,
+    /// Per registered estimate, its contact's distance from the truth, metres, and its angle's,
+    /// radians.
+    pub registered_errors: (Vec<f64>, Vec<f64>),
 }
 
 impl TruthChecks {
     /// Counts a registered `estimate` against the truth of its frame ([`count_calibration`]).
     pub(super) fn estimate(&mut self, config: &SessionConfig, task: &Task, truth: &dyn GroundTruth, estimate: &Estimate) {
         if estimate.registration.is_some() {
-            count_calibration(&mut self.calibration, config, &estimate.grasp, &task.grasp_of(&truth.object_in_fingertip()));
+            let true_grasp = task.grasp_of(&truth.object_in_fingertip());
+            count_calibration(&mut self.calibration, config, &estimate.grasp, &true_grasp);
+            let (position, angle) = grasp_errors(&estimate.grasp.grasp, &true_grasp);
+            self.registered_errors.0.push(position);
+            self.registered_errors.1.push(angle);
         }
     }
 
@@ -60,7 +67,7 @@ pub(super) fn session_outcome(
     let truth = truth.or(estimate);
     let (position_error_m, angle_error_rad) = truth.map_or((f64::INFINITY, f64::INFINITY), |g| task.errors(&g));
     let (estimate_error_m, estimate_error_rad) = match (estimate, truth) {
-        (Some(e), Some(t)) => ((e.contact - t.contact).norm(), wrap_angle(e.angle - t.angle).abs()),
+        (Some(e), Some(t)) => grasp_errors(&e, &t),
         _ => (f64::INFINITY, f64::INFINITY),
     };
     SessionOutcome {
@@ -75,7 +82,14 @@ pub(super) fn session_outcome(
         verdict,
         calibration: counts.checks.calibration,
         robot_point_fractions: counts.checks.robot_point_fractions,
+        registered_errors_m: counts.checks.registered_errors.0,
+        registered_errors_rad: counts.checks.registered_errors.1,
     }
+}
+
+/// How far `estimate` is from `truth`: the contacts' distance, metres, and |wrap(Δα)|, radians.
+fn grasp_errors(estimate: &PlanarGrasp, truth: &PlanarGrasp) -> (f64, f64) {
+    ((estimate.contact - truth.contact).norm(), wrap_angle(estimate.angle - truth.angle).abs())
 }
 
 /// Counts a registered `estimate` against the `truth` of its frame, under the uncertainty the

@@ -120,6 +120,8 @@ pub(crate) fn session_events() -> SessionEvents {
         verdict: Verdict::Reached,
         calibration: Default::default(),
         robot_point_fractions: vec![0.0, 1.0 / 3.0, 2e-3],
+        registered_errors_m: vec![4e-4, 1e-3 / 3.0],
+        registered_errors_rad: vec![2e-3, 0.01 / 7.0],
     };
     SessionEvents { info, states, frames, objects, steps, outcome }
 }

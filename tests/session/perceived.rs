@@ -48,8 +48,18 @@ fn a_goal_unplannable_on_the_first_view_is_reached_after_a_look_and_replays_exac
     let (checked, covered) = (outcome["estimates_checked"].as_u64().unwrap(), outcome["estimates_covered"].as_u64().unwrap());
     assert!(checked >= 1 && covered <= checked, "{stdout}");
 
+    // And each one's error: the last is the final estimate's, the truth unmoved since.
+    let errors = |field: &str| -> Vec<f64> { outcome[field].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect() };
+    let (errors_m, errors_rad) = (errors("registered_errors_m"), errors("registered_errors_rad"));
+    assert!(errors_m.len() as u64 >= checked && errors_rad.len() == errors_m.len(), "{stdout}");
+    assert!(errors_m.iter().chain(&errors_rad).all(|e| e.is_finite() && *e >= 0.0), "{stdout}");
+    assert!((errors_m.last().unwrap() - outcome["estimate_error_m"].as_f64().unwrap()).abs() < 1e-12, "{stdout}");
+    assert!((errors_rad.last().unwrap() - outcome["estimate_error_rad"].as_f64().unwrap()).abs() < 1e-12, "{stdout}");
+
     let recording = inhand::record::read_recording(&mcap).unwrap();
-    let recorded = recording.outcome.as_ref().expect("finished").calibration;
+    let recorded_outcome = recording.outcome.as_ref().expect("finished");
+    assert_eq!((&recorded_outcome.registered_errors_m, &recorded_outcome.registered_errors_rad), (&errors_m, &errors_rad));
+    let recorded = recorded_outcome.calibration;
     assert_eq!((recorded.checked as u64, recorded.covered as u64), (checked, covered));
     let registered = recording.steps.iter().filter(|s| s.estimate.as_ref().is_some_and(|e| e.icp.is_some())).count();
     assert!(checked as usize <= registered, "{checked} checked of {registered} registered estimates");

@@ -126,5 +126,7 @@ pub(crate) fn no_plan_outcome() -> inhand::record::SessionOutcome {
         verdict: inhand::record::Verdict::NoPlan,
         calibration: Default::default(),
         robot_point_fractions: Vec::new(),
+        registered_errors_m: Vec::new(),
+        registered_errors_rad: Vec::new(),
     }
 }

@@ -23,3 +23,9 @@ uint64 estimates_covered
 # from pixels the simulator drew the robot in (empty without a simulator; absent in recordings
 # made before this field existed).
 float64[] robot_point_fractions
+# Each registered estimate's error against the simulator's truth, in order (the trusted
+# estimates; not a first view that defined the model): the in-plane contact distance, metres,
+# and the angle's, radians
+# (empty without a simulator; absent in recordings made before these fields existed).
+float64[] registered_errors_m
+float64[] registered_errors_rad
