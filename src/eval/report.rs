@@ -78,15 +78,15 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
         let _ = writeln!(md, "| {} | {} | {} |", mode.label(), causes.join(", "), stats.false_reached);
     }
     let _ = writeln!(md, "\n## How honest the estimates' uncertainty is\n");
-    let _ = writeln!(md, "Registered estimates whose covariance's χ²(3) 99 % bound (squared Mahalanobis distance below 11.34) held the simulator's true grasp (p_x, p_y, α), and how far the registered estimates were from it (contact in mm, angle in degrees).\n");
+    let _ = writeln!(md, "Registered estimates whose covariance's χ²(3) 99 % bound (squared Mahalanobis distance below 11.34) held the simulator's true grasp (p_x, p_y, α) (of those with a covariance), and how far the registered estimates were from it (contact in mm, angle in degrees).\n");
     let _ = writeln!(md, "| mode | estimates | truth inside the bound | median error (mm) | p95 error (mm) | median angle error (°) | p95 angle error (°) |\n|---|---|---|---|---|---|---|");
     for (mode, stats) in Mode::BOTH.iter().zip(&summary.overall) {
         let c = stats.calibration;
-        let fraction = if c.checked == 0 { "–".to_string() } else { format!("{} ({:.1} %)", c.covered, 100.0 * c.covered as f64 / c.checked as f64) };
+        let fraction = if c.checked == 0 { "–".to_string() } else { format!("{} of {} ({:.1} %)", c.covered, c.checked, 100.0 * c.covered as f64 / c.checked as f64) };
         let e = stats.estimate_errors;
         let mm = |v: Option<f64>| v.map_or("–".into(), |v| format!("{:.2}", v * 1e3));
         let degrees = |v: Option<f64>| v.map_or("–".into(), |v: f64| format!("{:.2}", v.to_degrees()));
-        let _ = writeln!(md, "| {} | {} | {} | {} | {} | {} | {} |", mode.label(), c.checked, fraction, mm(e.median_m), mm(e.p95_m), degrees(e.median_rad), degrees(e.p95_rad));
+        let _ = writeln!(md, "| {} | {} | {} | {} | {} | {} | {} |", mode.label(), e.estimates, fraction, mm(e.median_m), mm(e.p95_m), degrees(e.median_rad), degrees(e.p95_rad));
     }
     let _ = writeln!(md, "\n## Robot points left in the object's view\n");
     let _ = writeln!(md, "Per frame the loop segmented, the fraction of the object's view read from pixels the simulator drew the robot in (an arm link, the body, a gripper).\n");
