@@ -89,8 +89,8 @@ mod tests {
             verdict,
             calibration: EstimateCalibration::default(),
             robot_point_fractions: Vec::new(),
-        registered_errors_m: Vec::new(),
-        registered_errors_rad: Vec::new(),
+            registered_errors_m: Vec::new(),
+            registered_errors_rad: Vec::new(),
         };
         RunRecord { spec, outcome: Ok(outcome), why: Some(why.to_string()) }
     }

@@ -84,9 +84,8 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
         let c = stats.calibration;
         let fraction = if c.checked == 0 { "–".to_string() } else { format!("{} of {} ({:.1} %)", c.covered, c.checked, 100.0 * c.covered as f64 / c.checked as f64) };
         let e = stats.estimate_errors;
-        let mm = |v: Option<f64>| v.map_or("–".into(), |v| format!("{:.2}", v * 1e3));
-        let degrees = |v: Option<f64>| v.map_or("–".into(), |v: f64| format!("{:.2}", v.to_degrees()));
-        let _ = writeln!(md, "| {} | {} | {} | {} | {} | {} | {} |", mode.label(), e.estimates, fraction, mm(e.median_m), mm(e.p95_m), degrees(e.median_rad), degrees(e.p95_rad));
+        let (mm, deg) = (|v| millimetres(v, 2), |v| degrees(v, 2));
+        let _ = writeln!(md, "| {} | {} | {} | {} | {} | {} | {} |", mode.label(), e.estimates, fraction, mm(e.median_m), mm(e.p95_m), deg(e.median_rad), deg(e.p95_rad));
     }
     let _ = writeln!(md, "\n## Robot points left in the object's view\n");
     let _ = writeln!(md, "Per frame the loop segmented, the fraction of the object's view read from pixels the simulator drew the robot in (an arm link, the body, a gripper).\n");
@@ -120,9 +119,18 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
     md
 }
 
+/// A length in metres as millimetres with `decimals` decimals ("–" for none).
+fn millimetres(v: Option<f64>, decimals: usize) -> String {
+    v.map_or("–".into(), |v| format!("{:.decimals$}", v * 1e3))
+}
+
+/// An angle in radians as degrees with `decimals` decimals ("–" for none).
+fn degrees(v: Option<f64>, decimals: usize) -> String {
+    v.map_or("–".into(), |v| format!("{:.decimals$}", v.to_degrees()))
+}
+
 fn stats_cells(stats: &ModeStats) -> String {
-    let mm = |v: Option<f64>| v.map_or("–".into(), |v| format!("{:.1}", v * 1e3));
-    let deg = |v: Option<f64>| v.map_or("–".into(), |v| format!("{:.1}", v.to_degrees()));
+    let (mm, deg) = (|v| millimetres(v, 1), |v| degrees(v, 1));
     let mean = |v: Option<f64>| v.map_or("–".into(), |v| format!("{v:.2}"));
     format!(
         "{} | {} | {} | {} | {} | {} | {}",

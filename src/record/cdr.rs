@@ -215,6 +215,12 @@ impl<'a> CdrReader<'a> {
         (0..len).map(|_| self.f64()).collect()
     }
 
+    /// A trailing `float64[]` added to a message after recordings were made: empty when the
+    /// payload ends before it.
+    pub(crate) fn trailing_f64_sequence(&mut self) -> CdrResult<Vec<f64>> {
+        if self.at_end() { Ok(Vec::new()) } else { self.f64_sequence() }
+    }
+
     pub(crate) fn string_sequence(&mut self) -> CdrResult<Vec<String>> {
         let len = self.sequence_length(5)?;
         (0..len).map(|_| self.string()).collect()

@@ -314,10 +314,10 @@ impl Ros2Message for SessionOutcome {
                 EstimateCalibration { checked: read_count(r, "estimates_checked")?, covered: read_count(r, "estimates_covered")? }
             },
             // Recordings made before the robot's points were counted end here.
-            robot_point_fractions: if r.at_end() { Vec::new() } else { r.f64_sequence()? },
+            robot_point_fractions: r.trailing_f64_sequence()?,
             // Recordings made before the estimates' errors were kept end here.
-            registered_errors_m: if r.at_end() { Vec::new() } else { r.f64_sequence()? },
-            registered_errors_rad: if r.at_end() { Vec::new() } else { r.f64_sequence()? },
+            registered_errors_m: r.trailing_f64_sequence()?,
+            registered_errors_rad: r.trailing_f64_sequence()?,
         })
     }
 }

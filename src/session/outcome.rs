@@ -29,9 +29,10 @@ pub(super) struct TruthChecks {
     pub calibration: EstimateCalibration,
     /// Per segmented frame, the fraction of the object's view that showed the robot.
     pub robot_point_fractions: Vec<f64>,
-    /// Per registered estimate, its contact's distance from the truth, metres, and its angle's,
-    /// radians.
-    pub registered_errors: (Vec<f64>, Vec<f64>),
+    /// Per registered estimate, its contact's distance from the truth, metres ...
+    pub registered_errors_m: Vec<f64>,
+    /// ... and its angle's, radians.
+    pub registered_errors_rad: Vec<f64>,
 }
 
 impl TruthChecks {
@@ -41,8 +42,8 @@ impl TruthChecks {
             let true_grasp = task.grasp_of(&truth.object_in_fingertip());
             count_calibration(&mut self.calibration, config, &estimate.grasp, &true_grasp);
             let (position, angle) = grasp_errors(&estimate.grasp.grasp, &true_grasp);
-            self.registered_errors.0.push(position);
-            self.registered_errors.1.push(angle);
+            self.registered_errors_m.push(position);
+            self.registered_errors_rad.push(angle);
         }
     }
 
@@ -82,8 +83,8 @@ pub(super) fn session_outcome(
         verdict,
         calibration: counts.checks.calibration,
         robot_point_fractions: counts.checks.robot_point_fractions,
-        registered_errors_m: counts.checks.registered_errors.0,
-        registered_errors_rad: counts.checks.registered_errors.1,
+        registered_errors_m: counts.checks.registered_errors_m,
+        registered_errors_rad: counts.checks.registered_errors_rad,
     }
 }
 
