@@ -8,7 +8,8 @@
 //!   a wall at 1 m): back-projection and filtering of the frame, nearest-neighbour queries of
 //!   [`VoxelIndex`] against the hashed [`SpatialGrid`] and against parry (a BVH over the model's
 //!   points, and the object's triangle mesh as a surface), each structure's build, ICP of the
-//!   view against a 50,000-point model, and fusion (insert + normals) of one view.
+//!   view against a 50,000-point model (free, planar, the plane search after a 5 cm jump, and the
+//!   refinement against the observed free space), and fusion (insert + normals) of one view.
 //! - The URDF filter on a frame of the simulated lab (`scenarios/paper_hammer.toml`: the whole
 //!   robot in view): `urdf_filter/lab_frame_512x424/threads_1` renders the robot's 21 inflated
 //!   hulls and drops their readings; beside it, in the same run, the removal it replaced
@@ -24,8 +25,9 @@ use inhand::parry3d::bounding_volume::Aabb;
 use inhand::parry3d::partitioning::{Bvh, BvhBuildStrategy};
 use inhand::parry3d::query::{PointProjection, PointQuery, Ray, RayCast};
 use inhand::perception::{
-    CameraIntrinsics, DepthFilter, DepthFrame, FusedModel, FusionConfig, IcpConfig, IcpMotion, IcpTarget, RelocaliseConfig, relocalise, IcpTargetConfig,
-    VoxelIndex, back_project, estimate_view_normals, filter_depth, register,
+    CameraIntrinsics, DepthFilter, DepthFrame, DepthViewSpace, FreeSpaceFitConfig, FusedModel, FusionConfig, HiddenBodies, IcpConfig, IcpMotion,
+    IcpTarget, IcpTargetConfig, RelocaliseConfig, VoxelIndex, back_project, estimate_view_normals, filter_depth, fit_to_free_space, register,
+    relocalise,
 };
 use inhand::control::{Arm, DualArm, DualArmModel};
 use inhand::parry3d::bounding_volume::BoundingVolume;
@@ -211,6 +213,20 @@ fn bench_own(c: &mut Criterion) {
                 black_box(relocalise(&view, &target, &jumped, (&normal, &centre), &config, &RelocaliseConfig::default()))
             })
         })
+    });
+    // The refinement against the observed free space (issue 15): the view registered 4 mm and
+    // 1° off in the sliding plane, the frame itself as the space seen, searched whatever the
+    // fraction seen through (the trigger at 0): its cost beside the planar registration's.
+    let mut space = DepthViewSpace::new();
+    space.add_view(scene.frame.depth.clone(), scene.frame.intrinsics, scene.object_from_camera, HiddenBodies::default());
+    let slid = in_plane(0.004, 0.0, 1f64.to_radians()) * scene.object_from_camera;
+    let always = FreeSpaceFitConfig { trigger_fraction: 0.0, ..FreeSpaceFitConfig::default() };
+    if let Some(fit) = fit_to_free_space(&view, &target, &space, &slid, (&normal, &centre), &config, &always) {
+        let (rot, trans) = pose_error(&fit.target_from_source, &scene.object_from_camera);
+        println!("RESULT free_space_fit seen_through={:?} evaluations={} rot_err_deg={rot:.4} trans_err_mm={trans:.3}", fit.seen_through, fit.evaluations);
+    }
+    c.bench_function("icp/free_space_fit_4mm_slide/threads_1", |b| {
+        b.iter(|| pool.install(|| black_box(fit_to_free_space(&view, &target, &space, &slid, (&normal, &centre), &config, &always))))
     });
 
     // Nearest neighbour within 6 mm of every view point (aligned): dense index vs hashed grid.

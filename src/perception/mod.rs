@@ -37,7 +37,10 @@
 //! Motions the geometry cannot observe keep the guess (truncated pseudo-inverse) instead of
 //! drifting. When nothing near the expected pose fits (the object jumped in the hand),
 //! [`relocalise`] scores a grid of planar motions with the same robust cost
-//! ([`alignment_costs`]) and refines the best.
+//! ([`alignment_costs`]) and refines the best. A fit that puts even 1 % of the view where earlier
+//! frames clearly saw through is refined by a direct search that counts those points as
+//! unmatched ([`fit_to_free_space`]): a partial model's fit can slide along a face it barely
+//! feels.
 //! Nearest neighbours come from [`VoxelIndex`], a dense cell-ordered grid: on the peer scene it
 //! answers the bounded queries about 10× faster than the hashed [`crate::cloud::SpatialGrid`].
 //!
@@ -87,6 +90,7 @@ mod depth_filter;
 mod depth_io;
 mod filter_mesh;
 mod frame;
+mod free_space_fit;
 mod fusion;
 mod grasp;
 mod icp;
@@ -105,6 +109,7 @@ pub use depth_filter::{BilateralFilter, DepthFilter, Smoothing, back_project, de
 pub use depth_io::{RawImage, read_depth_frame, read_depth_png, read_mask_png, write_depth_png};
 pub(crate) use depth_io::write_png;
 pub use filter_mesh::FilterMesh;
+pub use free_space_fit::{FreeSpaceFit, FreeSpaceFitConfig, fit_to_free_space, seen_through_fraction};
 pub use frame::{CameraIntrinsics, DepthFrame};
 pub use fusion::{FusedModel, FusionConfig, FusionReport};
 pub use grasp::{CHI2_3DOF_99, GraspEstimate, estimate_grasp, planar_grasp};

@@ -85,29 +85,43 @@ impl DepthViewSpace {
     pub fn views(&self) -> usize {
         self.views.len()
     }
+
+    /// Whether some frame saw through `point` beyond doubt: every ray of the `margin_px`
+    /// neighbourhood of its pixel measured at least `clearance_m` beyond it (away from the
+    /// bodies that hid the object). A silhouette's edge pixels, whose footprint holds both the
+    /// object and what lies behind it, and a concave corner's multipath bias (up to a centimetre,
+    /// the simulated Kinect's `multipath_max_m`) then do not count as free.
+    pub fn is_clearly_free(&self, point: &Point3<f64>, margin_px: usize, clearance_m: f64) -> bool {
+        self.views.iter().any(|view| view.sees_through(point, margin_px as i64, clearance_m))
+    }
 }
 
 impl SpaceView {
-    /// Whether this frame's ray through `p` measured a depth beyond it, away from the bodies
-    /// that hid the object in this frame.
-    fn sees_through(&self, p: &Point3<f64>) -> bool {
+    /// Whether every ray of the `margin` neighbourhood of the pixel through `p` in this frame
+    /// measured a depth at least `clearance` beyond it, away from the bodies that hid the object
+    /// in this frame.
+    fn sees_through(&self, p: &Point3<f64>, margin: i64, clearance: f64) -> bool {
         let q = self.object_in_camera * p;
         if q.z <= 0.0 {
             return false;
         }
         let k = &self.intrinsics;
         let [u, v] = k.project(&q).map(f64::floor);
-        if !(u >= 0.0 && v >= 0.0 && u < k.width as f64 && v < k.height as f64) {
+        let inside = |u: f64, v: f64| u >= 0.0 && v >= 0.0 && u < k.width as f64 && v < k.height as f64;
+        if !(inside(u - margin as f64, v - margin as f64) && inside(u + margin as f64, v + margin as f64)) {
             return false;
         }
-        let raw = self.depth[v as usize * k.width as usize + u as usize];
-        raw != 0 && raw as f64 * k.depth_scale > q.z + FREE_CLEARANCE_M && !self.hidden.hide(p)
+        let beyond = |du: i64, dv: i64| {
+            let raw = self.depth[(v as i64 + dv) as usize * k.width as usize + (u as i64 + du) as usize];
+            raw != 0 && raw as f64 * k.depth_scale > q.z + clearance
+        };
+        (-margin..=margin).all(|dv| (-margin..=margin).all(|du| beyond(du, dv))) && !self.hidden.hide(p)
     }
 }
 
 impl ObservedSpace for DepthViewSpace {
     fn is_free(&self, point: &Point3<f64>) -> bool {
-        self.views.iter().any(|view| view.sees_through(point))
+        self.views.iter().any(|view| view.sees_through(point, 0, FREE_CLEARANCE_M))
     }
 }
 
@@ -166,6 +180,25 @@ mod tests {
         assert!(!space.is_free(&Point3::new(0.12, 0.0, 0.7)), "inside the finger");
         assert!(!space.is_free(&Point3::new(0.12, 0.0, 0.724)), "within the margin");
         assert!(space.is_free(&Point3::new(0.12, 0.0, 0.4)), "in front of the finger, seen free");
+    }
+
+    #[test]
+    fn clearly_free_space_is_away_from_silhouette_edges_and_well_in_front_of_the_reading() {
+        // A 9×9-pixel camera looking at a wall 1 m away, with a small object at 0.5 m in pixel
+        // (4, 4): the wall's pixels next to it are seen free, but not clearly so with a margin.
+        let k = CameraIntrinsics { width: 9, height: 9, fx: 9.0, fy: 9.0, cx: 4.5, cy: 4.5, depth_scale: 0.001 };
+        let mut depth = vec![1000u16; 81];
+        depth[4 * 9 + 4] = 500;
+        let mut space = DepthViewSpace::new();
+        space.add_view(depth, k, Pose::identity(), HiddenBodies::default());
+        let at_pixel = |u: f64, v: f64, z: f64| Point3::new((u + 0.5 - k.cx) * z / k.fx, (v + 0.5 - k.cy) * z / k.fy, z);
+        let beside = at_pixel(5.0, 4.0, 0.7);
+        assert!(space.is_free(&beside) && !space.is_clearly_free(&beside, 1, 0.015), "next to the object's pixel");
+        let away = at_pixel(7.0, 4.0, 0.7);
+        assert!(space.is_clearly_free(&away, 1, 0.015), "two pixels from it");
+        assert!(!space.is_clearly_free(&at_pixel(8.0, 4.0, 0.7), 1, 0.015), "the neighbourhood leaves the image");
+        let close = at_pixel(7.0, 4.0, 0.99);
+        assert!(space.is_free(&close) && !space.is_clearly_free(&close, 1, 0.015), "1 cm in front of the wall: within the clearance");
     }
 
     #[test]

@@ -53,23 +53,11 @@ pub fn relocalise(
     config: &RelocaliseConfig,
 ) -> Result<Vec<IcpResult>> {
     let motion = IcpMotion::Planar { normal: *normal };
-    let basis = motion.basis();
-    let [_, e1, e2] = basis[..] else {
+    let Some(plane) = PlaneMotions::new(normal, centre) else {
         return Ok(Vec::new());
     };
-    let (e1, e2) = (e1.fixed_rows::<3>(3).into_owned(), e2.fixed_rows::<3>(3).into_owned());
-    let n = normal.normalize();
     let cells = grid(config);
-    let candidates: Vec<Pose> = cells
-        .iter()
-        .map(|&(offset, turn)| {
-            let slide = e1 * offset.x + e2 * offset.y;
-            let planar = Translation3::from(centre.coords + slide)
-                * UnitQuaternion::from_scaled_axis(n * turn)
-                * Translation3::from(-centre.coords);
-            planar * initial
-        })
-        .collect();
+    let candidates: Vec<Pose> = cells.iter().map(|&(offset, turn)| plane.moved(initial, offset, turn)).collect();
     let coarse = voxel_downsample(source, config.source_voxel_m);
     let costs = alignment_costs(&coarse, target, &candidates, config.step_m, 3.0 * icp.kernel_scale_m, icp.max_normal_angle_deg);
     let mut order: Vec<usize> = (0..cells.len()).collect();
@@ -88,6 +76,36 @@ pub fn relocalise(
         }
     }
     kept.into_iter().map(|i| register(source, target, &candidates[i], motion, icp)).collect()
+}
+
+/// The grasp's own motions of a pose (target_from_source): turns about the sliding plane's
+/// normal through a centre and slides across it, along the planar registration's axes
+/// ([`IcpMotion::Planar`]; target frame).
+pub(super) struct PlaneMotions {
+    centre: Point3<f64>,
+    normal: Vector3<f64>,
+    axes: [Vector3<f64>; 2],
+}
+
+impl PlaneMotions {
+    /// The motions about `centre` in the plane across `normal`; `None` for an unusable normal.
+    pub(super) fn new(normal: &Vector3<f64>, centre: &Point3<f64>) -> Option<Self> {
+        let basis = IcpMotion::Planar { normal: *normal }.basis();
+        let [_, e1, e2] = basis[..] else {
+            return None;
+        };
+        let axes = [e1.fixed_rows::<3>(3).into_owned(), e2.fixed_rows::<3>(3).into_owned()];
+        Some(Self { centre: *centre, normal: normal.normalize(), axes })
+    }
+
+    /// `pose` moved by the slide `offset` (along the two axes) and the turn `turn` (radians).
+    pub(super) fn moved(&self, pose: &Pose, offset: Vector2<f64>, turn: f64) -> Pose {
+        let slide = self.axes[0] * offset.x + self.axes[1] * offset.y;
+        let planar = Translation3::from(self.centre.coords + slide)
+            * UnitQuaternion::from_scaled_axis(self.normal * turn)
+            * Translation3::from(-self.centre.coords);
+        planar * pose
+    }
 }
 
 /// The grid's cells: (contact offset in the plane, turn), the expected grasp first.

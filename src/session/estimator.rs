@@ -12,7 +12,7 @@ use crate::cloud::PointCloud;
 use crate::control::PlacedPart;
 use crate::geometry::{PlanarGrasp, Pose, SlidingPlane};
 use crate::perception::{
-    estimate_grasp, planar_grasp, register, DepthFrame, DepthViewSpace, FusedModel, GraspEstimate, IcpConfig, IcpMotion, IcpResult, IcpStatus,
+    estimate_grasp, fit_to_free_space, planar_grasp, register, DepthFrame, DepthViewSpace, FusedModel, GraspEstimate, IcpConfig, IcpMotion, IcpResult, IcpStatus,
     HiddenBodies, IcpTarget, RobotBody, relocalise, with_view_like_normals,
 };
 use crate::{Error, Result};
@@ -272,6 +272,7 @@ impl GraspEstimator {
             }
         }
         self.unconfirmed = None;
+        let result = self.fitted_to_free_space(&view_world, robot, result);
         let object_in_world = result.target_from_source.inverse();
         self.fuse(&view_world, (frame, depth), object_in_world, robot, Some(result))
     }
@@ -365,6 +366,25 @@ impl GraspEstimator {
             && free.inlier_ratio >= planar.inlier_ratio
             && (planar.status != IcpStatus::Converged || free.rmse < TILTED_FIT * planar.rmse);
         Ok(if clearly_better { free } else { planar })
+    }
+
+    /// `result`, refined when it puts part of the view where earlier frames saw through
+    /// ([`fit_to_free_space`]; the registration's other figures are its own).
+    fn fitted_to_free_space(&self, view_world: &PointCloud, robot: &RobotView, result: IcpResult) -> IcpResult {
+        let Some(target) = self.known_model.as_ref().or(self.target.as_ref()) else {
+            return result;
+        };
+        let object_in_fingertip = robot.fingertip_in_world.inverse() * result.target_from_source.inverse();
+        let (_, contact) = planar_grasp(&object_in_fingertip, &self.plane);
+        let plane = (&self.plane.normal(), &contact);
+        let space = self.space.as_ref();
+        match fit_to_free_space(view_world, target, space, &result.target_from_source, plane, &self.config.icp, &self.config.free_space_fit) {
+            Some(fit) => {
+                tracing::debug!(seen_through = ?fit.seen_through, evaluations = fit.evaluations, "registration refined against the observed free space");
+                IcpResult { target_from_source: fit.target_from_source, ..result }
+            }
+            None => result,
+        }
     }
 
     /// Observes `frame` after the loop moved the object with the grasp untouched (a look from

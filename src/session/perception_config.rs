@@ -2,7 +2,7 @@
 //! session plans on.
 
 use super::motion_gate::MotionGate;
-use crate::perception::{DepthFilter, FusionConfig, IcpConfig, IcpTargetConfig, RelocaliseConfig};
+use crate::perception::{DepthFilter, FreeSpaceFitConfig, FusionConfig, IcpConfig, IcpTargetConfig, RelocaliseConfig};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the perception pipeline (the scenario's optional `[perception]` table).
@@ -36,6 +36,9 @@ pub struct PerceptionConfig {
     /// The global search in the sliding plane when no local registration is trusted.
     #[serde(skip)]
     pub relocalise: RelocaliseConfig,
+    /// The refinement of a registration the earlier frames' free space contradicts.
+    #[serde(skip)]
+    pub free_space_fit: FreeSpaceFitConfig,
     /// How far a registered grasp may be from the planned motion before a second look must
     /// confirm it.
     #[serde(skip)]
@@ -110,6 +113,7 @@ impl Default for PerceptionConfig {
             icp_target: IcpTargetConfig::default(),
             fusion: FusionConfig::default(),
             relocalise: RelocaliseConfig::default(),
+            free_space_fit: FreeSpaceFitConfig::default(),
             motion_gate: MotionGate::default(),
             motion_hypotheses: vec![1.0, 0.6, 1.4, 0.25, 1.8, 0.0],
             lost_distance_m: 0.02,
