@@ -19,7 +19,7 @@
 use super::alignment::RobustCost;
 use super::relocalise::PlaneMotions;
 use super::{DepthViewSpace, IcpConfig, IcpTarget};
-use crate::cloud::{PointCloud, voxel_downsample};
+use crate::cloud::PointCloud;
 use crate::geometry::Pose;
 use nalgebra::{Point3, Vector2, Vector3};
 use rayon::prelude::*;
@@ -39,8 +39,6 @@ pub struct FreeSpaceFitConfig {
     /// See `margin_px`, metres. Default 0.015: beyond the simulated Kinect's largest multipath
     /// bias (1 cm) and its noise.
     pub clearance_m: f64,
-    /// The view is downsampled to this voxel size for the search, metres (0 = every point).
-    pub source_voxel_m: f64,
     /// The search's first slide step, metres, ...
     pub step_m: f64,
     /// ... and turn step, radians (2 mm of arc at 20 cm for the default 0.01).
@@ -57,7 +55,6 @@ impl Default for FreeSpaceFitConfig {
             trigger_fraction: 0.01,
             margin_px: 1,
             clearance_m: 0.015,
-            source_voxel_m: 0.003,
             step_m: 0.002,
             turn_rad: 0.01,
             min_step_m: 1e-4,
@@ -88,7 +85,7 @@ pub fn seen_through_fraction(source: &PointCloud, space: &DepthViewSpace, pose: 
 /// Refines `initial` (a registration's target_from_source) when it puts at least
 /// [`FreeSpaceFitConfig::trigger_fraction`] of `source` in `space`'s seen-through space, by the
 /// search of the module docs over slides across `normal` and turns about it through `centre`
-/// (target frame: the sliding plane's normal and the contact), against `target`'s coarse model
+/// (target frame: the sliding plane's normal and the contact), against `target`'s fine model
 /// with `icp`'s fine correspondence distance, kernel and normal test. `None` when not triggered.
 pub fn fit_to_free_space(
     source: &PointCloud,
@@ -104,15 +101,14 @@ pub fn fit_to_free_space(
         return None;
     }
     let plane = PlaneMotions::new(normal, centre)?;
-    let sampled = if config.source_voxel_m > 0.0 { voxel_downsample(source, config.source_voxel_m) } else { source.clone() };
-    let compare_normals = sampled.normals().is_some() && target.has_oriented_normals();
-    let cost = RobustCost::new(target.coarse_index(), icp.fine_correspondence_m, icp.kernel_scale_m, icp.max_normal_angle_deg, compare_normals);
+    let compare_normals = source.normals().is_some() && target.has_oriented_normals();
+    let cost = RobustCost::new(target.fine_index(), icp.fine_correspondence_m, icp.kernel_scale_m, icp.max_normal_angle_deg, compare_normals);
     // Each point's match at the best pose so far starts its search at the next poses, a step
     // away ([`super::VoxelIndex::nearest_within`]'s warm start).
     let total_cost = |pose: &Pose, hints: &[u32]| -> (f64, Vec<u32>) {
-        let normals = sampled.normals();
+        let normals = source.normals();
         let mut found = hints.to_vec();
-        let total = (sampled.points().iter().zip(&mut found).enumerate())
+        let total = (source.points().iter().zip(&mut found).enumerate())
             .map(|(i, (p, hint))| {
                 let moved = pose * p;
                 if space.is_clearly_free(&moved, config.margin_px, config.clearance_m) {
@@ -124,7 +120,7 @@ pub fn fit_to_free_space(
             .sum();
         (total, found)
     };
-    let (mut best, mut hints) = total_cost(initial, &vec![u32::MAX; sampled.len()]);
+    let (mut best, mut hints) = total_cost(initial, &vec![u32::MAX; source.len()]);
     let mut at = (Vector2::zeros(), 0.0);
     let (mut step, mut turn) = (config.step_m, config.turn_rad);
     let mut evaluations = 1;

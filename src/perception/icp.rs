@@ -93,6 +93,11 @@ impl IcpTarget {
         &self.coarse
     }
 
+    /// The full-resolution model of the fine stage.
+    pub(super) fn fine_index(&self) -> &VoxelIndex {
+        &self.fine
+    }
+
     /// Whether the model's normals are oriented (see [`IcpConfig::max_normal_angle_deg`]).
     pub(super) fn has_oriented_normals(&self) -> bool {
         self.oriented
