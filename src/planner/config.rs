@@ -14,7 +14,9 @@ pub struct PlannerConfig {
     pub delta: f64,
     /// η: translational push tolerance, |n⊥·d| / (‖n⊥‖‖d‖) ≤ η (section III-E).
     pub eta: f64,
-    /// The looser tolerance of rotational pushes (section III-E-2), same measure as η.
+    /// The looser tolerance of rotational pushes (section III-E-2), same measure as η: of the push
+    /// direction and of the push point's arc against the border's normal
+    /// ([`super::PlanningContext::rotation_push_points`]).
     pub eta_rotation: f64,
     /// r_Δ: angle resolution, radians.
     pub r_delta: f64,

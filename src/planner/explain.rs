@@ -17,8 +17,8 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Rule {
-    /// |n⊥·d| / (‖n⊥‖‖d‖) > η (η_rotation for a rotation's push): the push is too oblique to the
-    /// border (III-E).
+    /// |n⊥·d| / (‖n⊥‖‖d‖) > η (η_rotation for a rotation's push, against its direction and
+    /// against the push point's arc): the push is too oblique to the border (III-E).
     Eta,
     /// n·d ≤ 0: the border there faces away from the motion (III-E).
     NormalAway,

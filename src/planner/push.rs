@@ -11,7 +11,7 @@ use super::admissible::CandidatePush;
 use super::context::PlanningContext;
 use super::explain::{Rejection, Rule};
 use super::PushMotion;
-use crate::geometry::{angle_between, cross2, unit_at, PlanarGrasp};
+use crate::geometry::{angle_between, cross2, perp, unit_at, PlanarGrasp};
 use nalgebra::{Point3, Rotation2, Vector2};
 use serde::Serialize;
 
@@ -154,8 +154,14 @@ impl PlanningContext<'_> {
     /// on one side and against it on the other. Candidates start along the finger direction and
     /// turn away in steps of r_Δ, round the whole circle, while none is valid; among valid ones
     /// the side facing the pushing arm is preferred, then the point furthest from the contact.
-    /// The normal must admit the push within η_rotation. The search starts at turn `first_turn`
-    /// and stops at the first turn with valid points.
+    /// The normal must admit within η_rotation both the push and the push point's arc: while the
+    /// object turns about the contact the pusher moves the point along its arc (the ECTS
+    /// rotation of section IV-B), and a point whose arc runs along the border instead of into it
+    /// is one the pusher slides along, turning the object little or not at all once the contact
+    /// has friction (`sim/friction.rs`). Beside the finger, as in Fig. 4, the arc runs along the
+    /// finger direction and both tests pass; far along the finger (a long tool's tip) the paper's
+    /// direction d' is across the arc. The search starts at turn `first_turn` and stops at the
+    /// first turn with valid points.
     pub(super) fn rotation_push_points(&self, grasp: &PlanarGrasp, sign: f64, first_turn: i32) -> RotationPushPoints {
         let f = grasp.finger_direction();
         let object_turn = -sign;
@@ -180,9 +186,13 @@ impl PlanningContext<'_> {
                         if cross2(&f, &rel) * side <= 0.0 || cross2(&rel, &u) * object_turn <= 0.0 {
                             continue;
                         }
+                        let arc = perp(&rel) * object_turn;
                         let rule = if n.dot(&u) >= 0.0 {
                             Some(Rule::NormalAway)
-                        } else if Self::misalignment(n, &u) > self.config.eta_rotation {
+                        } else if Self::misalignment(n, &u) > self.config.eta_rotation
+                            || n.dot(&arc) >= 0.0
+                            || Self::misalignment(n, &arc.normalize()) > self.config.eta_rotation
+                        {
                             Some(Rule::Eta)
                         } else if !self.clear_of_gripper(grasp, q) {
                             Some(Rule::NearGripper)

@@ -101,9 +101,17 @@ fn spatula_rotates_first_at_the_initial_contact_then_translates() {
     let t = translation(&plan.pushes[1].motion);
     assert!((t - Vector2::new(0.05, 0.0)).norm() < 1e-9);
     assert!((plan.pushes[1].before.angle - plan.goal.angle).abs() < 1e-9, "translated at the new angle");
-    // The rotational push runs along the finger direction (±), on the side away from the contact.
+    // Along the finger direction (Fig. 4's d') the only push point is the blade's tip, whose arc
+    // about the contact runs along the tip's face: a pusher there slides and jams the turn. The
+    // push is at the blade's side instead, its arc pressing into the border within η_rotation.
     let push = &plan.pushes[0].point;
     let finger = plan.pushes[0].before.finger_direction();
-    assert!(angle_between(&push.direction_plane, &finger).min(angle_between(&push.direction_plane, &-finger)) < 1e-6);
+    assert!(angle_between(&push.direction_plane, &finger).min(angle_between(&push.direction_plane, &-finger)) > 0.5);
+    let rel = push.point_plane - plan.pushes[0].before.contact;
+    // The finger turns by +0.6, the object by −0.6: clockwise, the arc along −perp(rel).
+    let arc = -Vector2::new(-rel.y, rel.x);
+    assert!(arc.dot(&push.normal_plane) < 0.0, "the arc presses into the border");
+    assert!(angle_between(&arc, &-push.normal_plane).sin() <= s.planner.eta_rotation + 1e-9);
+    assert!(rel.norm() > 0.15, "on the blade, far from the contact: {rel}");
     assert_reached(&plan, &s);
 }

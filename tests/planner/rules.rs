@@ -67,8 +67,10 @@ fn translation_push_is_at_the_ray_exit_and_moves_the_object_along_minus_d() {
 fn push_points_keep_clear_of_the_grasping_gripper() {
     let cloud = plug_box();
     let config = PlannerConfig::default();
-    // The finger points along plane +x, so the +x face lies under the gripper.
-    let grasp = top_grasp(0.0, 0.0, 0.0125, 0.0);
+    // The finger points along plane +x, so the +x face lies under the gripper. (From the box's
+    // centre no push point's arc meets a face within η_rotation: from 2 cm along the finger the
+    // side faces near the −x end are pushed.)
+    let grasp = top_grasp(0.02, 0.0, 0.0125, 0.0);
     let mut planner = Planner::new(cloud.clone(), Coverage::Full, config.clone()).unwrap();
     let context = planner.context(&grasp.contact, &grasp.closing_axis).unwrap();
     let start = PlanarGrasp::new(Vector2::zeros(), 0.0);
@@ -86,7 +88,9 @@ fn push_points_keep_clear_of_the_grasping_gripper() {
 fn rotational_push_follows_the_side_rule_of_fig_4() {
     let cloud = plug_box();
     let config = PlannerConfig::default();
-    let grasp = top_grasp(0.0, 0.0, 0.0125, -FRAC_PI_2);
+    // 1 cm off the centre towards the end face the finger points away from (plane y = −object
+    // y): from the centre no push point's arc meets the box within η_rotation.
+    let grasp = top_grasp(0.0, -0.01, 0.0125, -FRAC_PI_2);
     let mut planner = Planner::new(cloud.clone(), Coverage::Full, config.clone()).unwrap();
     let context = planner.context(&grasp.contact, &grasp.closing_axis).unwrap();
     let start = PlanarGrasp::new(Vector2::zeros(), grasp.angle);
@@ -132,9 +136,11 @@ fn a_rotation_whose_sector_hits_the_object_is_refused() {
     assert!(finger.body_collides(slice, &PlanarGrasp::new(Vector2::zeros(), 60f64.to_radians())));
 
     // The planner turns the free way, and reports that the blocked turn cannot be made.
+    // (From the plate's centre no push point's arc meets its border within η_rotation, so the
+    // plan slides the finger off the centre to turn.)
     let free = in_hand_path(&request(&cloud, Coverage::Full, grasp, offset_goal(0.0, 0.0, -1.2)), &config).unwrap();
-    assert_eq!(free.pushes.len(), 1);
-    assert!(matches!(free.pushes[0].motion, PushMotion::Rotation(r) if (r + 1.2).abs() < 1e-9));
+    let turns: Vec<f64> = free.pushes.iter().filter_map(|p| if let PushMotion::Rotation(r) = p.motion { Some(r) } else { None }).collect();
+    assert!(turns.iter().all(|r| *r < 0.0) && (turns.iter().sum::<f64>() + 1.2).abs() < 1e-9, "{:#?}", free.pushes);
     // The blocked turn cannot be made where the finger is: the greedy Algorithm 3 gives up, and
     // the lattice search slides the finger away from the block, turns there, and slides back.
     let greedy_only = PlannerConfig { max_graph_expansions: 0, ..config.clone() };
