@@ -40,6 +40,8 @@ pub(super) fn run(args: &ReplayArgs) -> Result<i32> {
                     "angle": s.angle,
                     "pushes_planned": s.pushes_planned,
                     "plan_matches": s.plan_matches,
+                    "contact_diff_m": s.contact_diff_m,
+                    "angle_diff_rad": s.angle_diff_rad,
                 }))
             .collect();
         format!(
@@ -64,11 +66,13 @@ pub(super) fn run(args: &ReplayArgs) -> Result<i32> {
         );
         for s in &report.steps {
             text += &format!(
-                "  step {}: contact ({:+.4}, {:+.4}) m, angle {:+.3} rad, {} push(es) planned{}\n",
+                "  step {}: contact ({:+.4}, {:+.4}) m, angle {:+.3} rad ({:.1e} m, {:.1e} rad from the recording), {} push(es) planned{}\n",
                 s.step,
                 s.contact[0],
                 s.contact[1],
                 s.angle,
+                s.contact_diff_m,
+                s.angle_diff_rad,
                 s.pushes_planned,
                 if s.plan_matches { "" } else { " (differs from the recording)" }
             );

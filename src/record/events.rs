@@ -342,6 +342,22 @@ impl PlannedPush {
     }
 }
 
+impl PlannedPush {
+    /// The fingertip motion of the push (the inverse of [`PlannedPush::from_push`]'s): its
+    /// translation, recorded in `planes.from`, expressed in `planes.to`, and its rotation; `None`
+    /// when `kind` has neither value.
+    pub fn motion_in(&self, planes: PlaneChange<'_>) -> Option<(nalgebra::Vector2<f64>, f64)> {
+        match (self.rotation, self.translation) {
+            (Some(r), None) => Some((nalgebra::Vector2::zeros(), r)),
+            (None, Some(t)) => {
+                let [x, y] = planes.vector(&nalgebra::Vector2::from(t));
+                Some((nalgebra::Vector2::new(x, y), 0.0))
+            }
+            _ => None,
+        }
+    }
+}
+
 impl PlanRecord {
     /// A plan in the recorded form, 2-D values in `report_plane`.
     pub fn from_plan(plan: &crate::planner::Plan, report_plane: &crate::geometry::SlidingPlane) -> Self {

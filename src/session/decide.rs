@@ -5,7 +5,7 @@
 use super::task::{predicted_object_in_fingertip, Task};
 use super::SessionConfig;
 use crate::control::{DualArmModel, JointVector, RobotConfig};
-use crate::geometry::{Pose, Tolerance};
+use crate::geometry::{Pose, SlidingPlane, Tolerance};
 use crate::perception::GraspEstimate;
 use super::reach::ArmReach;
 use crate::planner::{Continuation, Plan, PlanTask, Planner, Push, PushMotion};
@@ -227,13 +227,23 @@ pub(super) fn continuation_after(config: &SessionConfig, plan: &Plan) -> Option<
 /// object pose it should have produced, and the registration guesses (that motion scaled by
 /// each hypothesis, since slip makes the real motion differ).
 pub(super) fn guesses_after(config: &SessionConfig, object_in_fingertip: &Pose, plan: &Plan) -> (Pose, Vec<Pose>) {
-    let (translation, rotation) = motion_of(&closed_loop_step(config, &plan.pushes[0]));
-    let expected = predicted_object_in_fingertip(object_in_fingertip, &plan.plane, &translation, rotation);
+    guesses_after_motion(config, object_in_fingertip, &plan.plane, motion_of(&closed_loop_step(config, &plan.pushes[0])))
+}
+
+/// [`guesses_after`] for an executed push's fingertip motion (translation in `plane`, rotation),
+/// as replay reads it from the recording.
+pub(super) fn guesses_after_motion(
+    config: &SessionConfig,
+    object_in_fingertip: &Pose,
+    plane: &SlidingPlane,
+    (translation, rotation): (Vector2<f64>, f64),
+) -> (Pose, Vec<Pose>) {
+    let expected = predicted_object_in_fingertip(object_in_fingertip, plane, &translation, rotation);
     let guesses = config
         .perception
         .motion_hypotheses
         .iter()
-        .map(|s| predicted_object_in_fingertip(object_in_fingertip, &plan.plane, &(translation * *s), rotation * s))
+        .map(|s| predicted_object_in_fingertip(object_in_fingertip, plane, &(translation * *s), rotation * s))
         .collect();
     (expected, guesses)
 }

@@ -11,7 +11,7 @@ use super::planning::LoopPlanning;
 use super::{PlanningModel, SessionConfig};
 use crate::control::{DualArmModel, JointVector};
 use crate::geometry::wrap_angle;
-use crate::record::{Recorder, Recording, RobotState, StepRecord};
+use crate::record::{PlaneChange, Recorder, Recording, RobotState, StepRecord};
 use crate::scenario::Scenario;
 use crate::{Error, Result};
 use nalgebra::Point3;
@@ -109,8 +109,15 @@ pub fn replay(recording: &Recording, recorder: &mut dyn Recorder) -> Result<Repl
                 if let Some(plan) = replanned {
                     replayed.pushes_planned = plan.pushes.len();
                     replayed.plan_matches = plan.pushes.len() == recorded_plan.pushes.len();
-                    if record.push.as_ref().is_some_and(|p| p.executed) && !plan.pushes.is_empty() {
-                        (expected, guesses) = decide::guesses_after(&config, &object_in_fingertip, &plan);
+                    if let Some(executed) = record.push.as_ref().filter(|p| p.executed && !plan.pushes.is_empty()) {
+                        // The next view is registered from the motion the loop executed, as
+                        // recorded: a re-derived plan whose first push differs (a near tie of
+                        // the planner's, broken otherwise by rounding) would change the guess.
+                        let planes = PlaneChange { from: &task.plane, to: &plan.plane };
+                        let motion = executed.push.motion_in(planes).ok_or_else(|| {
+                            Error::InvalidConfig(format!("the push of step {} has neither a rotation nor a translation", record.step))
+                        })?;
+                        (expected, guesses) = decide::guesses_after_motion(&config, &object_in_fingertip, &plan.plane, motion);
                         // The open loop plans anew each time (it has no new estimate to anchor on).
                         continuation = if info.open_loop { None } else { decide::continuation_after(&config, &plan) };
                     }
