@@ -27,6 +27,8 @@ pub struct SimCamera {
     faults: Faults,
     /// The simulator's label of each pixel of the last frame (shared with [`SimTruth`]).
     labels: Rc<RefCell<Vec<SurfaceLabel>>>,
+    /// `[camera] render_arms`: the arms' links and the body in view, not only the grippers.
+    render_arms: bool,
 }
 
 /// Builds the simulated lab of a scenario: its object in the scenario's grasp, the YuMi in the
@@ -41,7 +43,7 @@ pub fn simulated_lab(scenario: &Scenario, task: &Task, seed: u64) -> Result<(Sim
     let robot = Rc::new(RefCell::new(robot));
     let faults = scenario.faults.clone();
     let labels = Rc::default();
-    Ok((SimArms(robot.clone(), faults.clone()), SimCamera { robot, camera, next_frame: 0, faults, labels }))
+    Ok((SimArms(robot.clone(), faults.clone()), SimCamera { robot, camera, next_frame: 0, faults, labels, render_arms: scenario.camera.render_arms }))
 }
 
 impl SimArms {
@@ -78,7 +80,11 @@ impl DualArm for SimArms {
 impl DepthSource for SimCamera {
     fn capture(&mut self, time: f64) -> Result<Option<DepthFrame>> {
         let robot = self.robot.borrow();
-        let rendered = self.camera.render_lab(robot.world(), &robot.surfaces()?, self.next_frame, time)?;
+        let mut parts = robot.surfaces()?;
+        if !self.render_arms {
+            parts.retain(|part| part.label != SurfaceLabel::RobotArm);
+        }
+        let rendered = self.camera.render_lab(robot.world(), &parts, self.next_frame, time)?;
         *self.labels.borrow_mut() = rendered.labels;
         let mut frame = rendered.frame;
         self.faults.damage_frame(self.next_frame, &mut frame.depth, frame.intrinsics.width as usize);

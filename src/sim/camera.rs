@@ -42,20 +42,21 @@ pub struct CameraConfig {
     pub image_down: [f64; 3],
     /// The noise model.
     pub noise: DepthNoise,
-    /// The time-of-flight artefacts: flying pixels, multipath, temporal jitter. Off unless the
-    /// scenario has a `[camera.artefacts]` table (an empty one turns on the Kinect v2 values of
-    /// [`KinectArtefacts::default`]; with them on by default, four session tests fail:
-    /// docs/running.md).
-    #[serde(default = "KinectArtefacts::none")]
+    /// The time-of-flight artefacts: flying pixels, multipath, temporal jitter; by default the
+    /// Kinect v2 values of [`KinectArtefacts::default`] (a `[camera.artefacts]` table with every
+    /// value 0 turns them off).
     pub artefacts: KinectArtefacts,
     /// How far the true camera sits from its calibrated pose (the one perception is told),
-    /// metres, in a direction drawn from the seed. 0.002 is a good hand-eye calibration; the
-    /// default is 0 for now (with 0.002 and 0.3° as defaults, four session tests fail:
-    /// docs/running.md).
+    /// metres, in a direction drawn from the seed. Default 0.002, as after a good hand-eye
+    /// calibration.
     pub calibration_error_m: f64,
-    /// How far the true camera is turned from its calibrated orientation, degrees (0.3 after a
-    /// good calibration; default 0, as above).
+    /// How far the true camera is turned from its calibrated orientation, degrees (default 0.3,
+    /// as after a good calibration).
     pub calibration_error_deg: f64,
+    /// Whether the camera sees the arms' links and the robot's body beside the two grippers
+    /// (default `true`, the lab as it is; `false` leaves only the grippers in view, the lab
+    /// `inhand eval --lab ideal` compares against).
+    pub render_arms: bool,
 }
 
 impl Default for CameraConfig {
@@ -67,9 +68,10 @@ impl Default for CameraConfig {
             eye_offset: [-0.35, -0.25, 0.68],
             image_down: [-1.0, 0.0, 0.0],
             noise: DepthNoise::default(),
-            artefacts: KinectArtefacts::none(),
-            calibration_error_m: 0.0,
-            calibration_error_deg: 0.0,
+            artefacts: KinectArtefacts::default(),
+            calibration_error_m: 0.002,
+            calibration_error_deg: 0.3,
+            render_arms: true,
         }
     }
 }
@@ -371,11 +373,13 @@ mod tests {
         assert_eq!(config.noise.sigma_at_1m, 0.002);
         assert_eq!(config.noise.grazing_limit_deg, DepthNoise::default().grazing_limit_deg);
         assert!(toml::from_str::<CameraConfig>("eye_ofset = [0.0, 0.0, 1.0]").is_err());
-        // The time-of-flight artefacts are off without their table; an empty one turns on the
-        // Kinect v2 values, and a key overrides one of them.
-        assert_eq!(config.artefacts, KinectArtefacts::none());
+        // The lab as it is by default: the Kinect v2's time-of-flight artefacts on (a key
+        // overrides one of them), the pose off by a good hand-eye calibration's error, the arms
+        // in view.
+        assert_eq!(config.artefacts, KinectArtefacts::default());
         let kinect: CameraConfig = toml::from_str("[artefacts]\nmultipath_gain = 0.2").unwrap();
         assert_eq!(kinect.artefacts, KinectArtefacts { multipath_gain: 0.2, ..KinectArtefacts::default() });
+        assert_eq!((config.calibration_error_m, config.calibration_error_deg, config.render_arms), (0.002, 0.3, true));
         let grasp = Point3::new(0.4, 0.1, 0.3);
         let camera_in_world = config.camera_in_world(&grasp).unwrap();
         let eye = grasp + Vector3::new(-0.35, -0.25, 0.68);

@@ -24,9 +24,8 @@ pub struct SimConfig {
     pub coupling_m_per_rad: f64,
     /// Coulomb friction coefficient at the push contact ([`super::friction`]): a pusher moving at
     /// more than atan μ from the border's normal slides along it, and the object moves less and
-    /// turns. 0.3 is the figure for the YuMi's fingers on the shipped objects; the default
-    /// is `inf` (never slides) for now: with 0.3 the spatula's closed loop reaches its goal in 6
-    /// of 20 runs (20 without), its rotation pushes sliding (docs/running.md).
+    /// turns. Default 0.3, a rubber fingertip on the shipped objects' plastic and wood; `inf`
+    /// never slides.
     pub push_friction: f64,
     /// How far the object's true contact starts from the scenario's grasp, in the sliding plane
     /// ([`super::InitialGraspError`]: a direction drawn from the seed), metres; default 0.
@@ -58,7 +57,7 @@ impl Default for SimConfig {
             rotation_slip: 0.10,
             coupling_rad_per_m: 0.3,
             coupling_m_per_rad: 0.003,
-            push_friction: f64::INFINITY,
+            push_friction: 0.3,
             initial_grasp_error_m: 0.0,
             initial_grasp_error_deg: 0.0,
             seed: 1,
@@ -178,9 +177,10 @@ mod tests {
         assert!(toml::from_str::<SimConfig>("slipp = 0.1").is_err());
         let negative: SimConfig = toml::from_str("slip = -0.1").unwrap();
         assert!(negative.validate().is_err());
-        assert_eq!(config.push_friction, f64::INFINITY);
-        let frictional: SimConfig = toml::from_str("push_friction = 0.3").unwrap();
-        assert!(frictional.validate().is_ok());
+        assert_eq!(config.push_friction, 0.3);
+        let frictionless: SimConfig = toml::from_str("push_friction = inf").unwrap();
+        assert_eq!(frictionless.push_friction, f64::INFINITY);
+        assert!(frictionless.validate().is_ok());
         assert!(toml::from_str::<SimConfig>("push_friction = nan").unwrap().validate().is_err());
         assert!(SimConfig::default().validate().is_ok());
     }

@@ -16,10 +16,12 @@ fn plan_runs_on_a_segmented_depth_frame_in_the_camera_frame() {
     let (arms, mut camera_source) = simulated_lab(&scenario, &task, 1).unwrap();
     let robot = arms.simulator();
     let world = robot.world();
-    // Without the time-of-flight artefacts: the plan is compared with the full model's, which
-    // needs the outline as it is (with them, mixed pixels along the bottle's outline make borders
-    // with other normals, and the plan is one diagonal push to the goal).
-    let camera = DepthCamera::new(&CameraConfig { artefacts: KinectArtefacts::none(), ..CameraConfig::default() }, world).unwrap();
+    // Without the time-of-flight artefacts and calibrated exactly: the plan is compared with the
+    // full model's, which needs the outline as it is and where it is (with the artefacts, mixed
+    // pixels along the bottle's outline make borders with other normals, and the plan is one
+    // diagonal push to the goal).
+    let exact = CameraConfig { artefacts: KinectArtefacts::none(), calibration_error_m: 0.0, calibration_error_deg: 0.0, ..CameraConfig::default() };
+    let camera = DepthCamera::new(&exact, world).unwrap();
     let rendered = camera.render(world, 0, 0.0).unwrap();
     assert!(camera_source.capture(0.0).unwrap().is_some());
     let dir = tempfile::tempdir().unwrap();

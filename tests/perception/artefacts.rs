@@ -1,5 +1,5 @@
 //! The Kinect v2's time-of-flight artefacts (issue 16, items 4 and 6): with flying pixels,
-//! multipath and jitter on (the Kinect v2 values a `[camera.artefacts]` table turns on), the filtered object segment stays
+//! multipath and jitter on (the Kinect v2 values, the default), the filtered object segment stays
 //! on the object's true surface, measured against the simulator's mesh at its true pose, and holds
 //! no more robot points than without them.
 
@@ -22,7 +22,12 @@ struct SurfaceCounts {
 }
 
 fn surface_counts(stem: &str, config: impl Fn(&mut PerceptionConfig)) -> SurfaceCounts {
-    let (robot, camera, task, mut perception) = lab_with(stem, |camera| camera.artefacts = KinectArtefacts::default());
+    // Calibrated exactly: a calibration error moves the whole view off the true surface, which
+    // is not what this measures.
+    let (robot, camera, task, mut perception) = lab_with(stem, |camera| {
+        camera.artefacts = KinectArtefacts::default();
+        (camera.calibration_error_m, camera.calibration_error_deg) = (0.0, 0.0);
+    });
     config(&mut perception);
     let rendered = camera.render_lab(robot.world(), &robot.surfaces().unwrap(), 0, 0.0).unwrap();
     let estimator = GraspEstimator::new(perception, task.plane).unwrap();

@@ -4,9 +4,13 @@
 use super::support::{run, scenario_with, Collected};
 use inhand::record::{SessionOutcome, Verdict};
 
-/// The plug box (several pushes) with `faults` as its `[faults]` table, seed 5.
+/// The plug box (several pushes) with `faults` as its `[faults]` table, seed 5, seen by an
+/// exactly calibrated camera: the tests below hold the estimates to millimetres of the truth, and
+/// a camera 2 mm off its calibrated pose (the lab's default) moves every estimate by up to that
+/// much, whatever the faults (`inhand eval` measures the lab as it is).
 fn run_with_faults(faults: &str) -> (SessionOutcome, Collected) {
-    let (scenario, text) = scenario_with("paper_plug_box", &format!("[faults]\n{faults}"));
+    let extra = format!("[faults]\n{faults}\n[camera]\ncalibration_error_m = 0.0\ncalibration_error_deg = 0.0");
+    let (scenario, text) = scenario_with("paper_plug_box", &extra);
     let (outcome, collected) = run(&scenario, &text, 5, false);
     assert!(outcome.verdict != Verdict::Reached || outcome.success, "a wrong success: {outcome:?}");
     (outcome, collected)

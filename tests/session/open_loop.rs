@@ -9,8 +9,11 @@ use inhand::session::{loop_planner, simulated_lab, ArmReach, SessionConfig, Task
 
 #[test]
 fn the_open_loop_executes_its_first_plan_whole_because_reach_was_planned_for() {
-    // The YCB hammer's task: its direct push point is beyond the pusher's joint 2 limit.
-    let (scenario, text) = scenario_with("ycb_hammer", "");
+    // The YCB hammer's task: its direct push point is beyond the pusher's joint 2 limit. The
+    // camera is exactly calibrated: with the lab's 2 mm and 0.3° error the one estimate the open
+    // loop plans on can sit 9 mm from the truth (seed 0), and the pusher then meets the object
+    // where no plan put it, which is the open loop's error, not the reach rule's.
+    let (scenario, text) = scenario_with("ycb_hammer", "[camera]\ncalibration_error_m = 0.0\ncalibration_error_deg = 0.0");
     let (outcome, collected) = run(&scenario, &text, 0, true);
     assert!(outcome.pushes_executed >= 1, "{outcome:?}");
     assert_eq!(outcome.replans, 0, "{outcome:?}");

@@ -9,6 +9,12 @@ fn world() -> World {
     box_world(SimConfig::default(), pusher_at(Point3::new(0.0, -0.15, 0.0), -Vector3::y()))
 }
 
+/// The default camera calibrated exactly and without the time-of-flight artefacts: the tests
+/// below compare its readings with the scene's geometry.
+fn calibrated() -> CameraConfig {
+    CameraConfig { calibration_error_m: 0.0, calibration_error_deg: 0.0, artefacts: KinectArtefacts::none(), ..CameraConfig::default() }
+}
+
 fn render(world: &World, config: &CameraConfig, frame_index: u64) -> RenderedFrame {
     DepthCamera::new(config, world).unwrap().render(world, frame_index, 0.5).unwrap()
 }
@@ -33,7 +39,7 @@ fn free_top_point() -> Point3<f64> {
 fn box_top_at_a_known_distance_reads_the_analytic_depth_at_the_centre_pixel() {
     let world = world();
     let target = free_top_point();
-    let config = CameraConfig { target: Some(target.coords.into()), eye_offset: [0.0, 0.0, 0.8], ..CameraConfig::default() };
+    let config = CameraConfig { target: Some(target.coords.into()), eye_offset: [0.0, 0.0, 0.8], ..calibrated() };
     let exact = render(&world, &CameraConfig { noise: DepthNoise::none(), ..config.clone() }, 0);
     let noisy = render(&world, &config, 0);
     let (u, v, depth) = pixel_of(&exact, &target);
@@ -50,7 +56,7 @@ fn box_top_at_a_known_distance_reads_the_analytic_depth_at_the_centre_pixel() {
 
 /// A camera 0.8 m straight above the grasp.
 fn looking_down() -> CameraConfig {
-    CameraConfig { eye_offset: [0.0, 0.0, 0.8], ..CameraConfig::default() }
+    CameraConfig { eye_offset: [0.0, 0.0, 0.8], ..calibrated() }
 }
 
 #[test]
@@ -74,8 +80,8 @@ fn grasping_finger_occludes_the_box_under_it() {
 #[test]
 fn depth_discontinuities_at_the_box_outline_give_no_reading_or_with_the_artefacts_a_flying_pixel() {
     let world = world();
-    let noisy = render(&world, &CameraConfig { artefacts: KinectArtefacts::none(), ..CameraConfig::default() }, 0);
-    let exact = render(&world, &CameraConfig { noise: DepthNoise::none(), artefacts: KinectArtefacts::none(), ..CameraConfig::default() }, 0);
+    let noisy = render(&world, &calibrated(), 0);
+    let exact = render(&world, &CameraConfig { noise: DepthNoise::none(), ..calibrated() }, 0);
     let width = noisy.frame.intrinsics.width as usize;
     let outline: Vec<usize> = (1..noisy.labels.len() - 1)
         .filter(|&i| noisy.labels[i] == SurfaceLabel::Object && noisy.labels[i + 1] == SurfaceLabel::Table && i % width + 1 < width)
@@ -85,7 +91,7 @@ fn depth_discontinuities_at_the_box_outline_give_no_reading_or_with_the_artefact
     assert!(outline.iter().all(|&i| exact.frame.depth[i] != 0));
     // With the Kinect v2's artefacts about half of the edge pixels (probability 0.5) read a depth
     // between the box's and the table's.
-    let flying = render(&world, &CameraConfig { artefacts: KinectArtefacts::default(), ..CameraConfig::default() }, 0);
+    let flying = render(&world, &CameraConfig { artefacts: KinectArtefacts::default(), ..calibrated() }, 0);
     let between = |j: usize, (near, far): (u16, u16)| flying.frame.depth[j] > near + 3 && flying.frame.depth[j] + 3 < far;
     let sides = |i: usize| (exact.frame.depth[i], exact.frame.depth[i + 1]);
     let mixed = outline.iter().flat_map(|&i| [i, i + 1].map(|j| between(j, sides(i)))).filter(|m| *m).count();
@@ -95,7 +101,7 @@ fn depth_discontinuities_at_the_box_outline_give_no_reading_or_with_the_artefact
 #[test]
 fn table_depth_noise_has_the_configured_sigma() {
     let world = world();
-    let frame = render(&world, &CameraConfig { artefacts: KinectArtefacts::none(), ..looking_down() }, 3);
+    let frame = render(&world, &looking_down(), 3);
     let camera_height = frame.frame.camera_in_world.translation.z;
     let table_depth = camera_height - world.table_height();
     let residuals: Vec<f64> = (0..frame.labels.len())
@@ -122,7 +128,7 @@ fn grazing_incidence_gives_no_reading() {
         target: Some(table.coords.into()),
         image_down: [0.0, 0.0, -1.0],
         noise: grazing.clone(),
-        ..CameraConfig::default()
+        ..calibrated()
     };
     let frame = render(&world, &config, 0);
     let (u, v, _) = pixel_of(&frame, &table);
@@ -145,7 +151,7 @@ fn noise_is_deterministic_per_seed_and_frame_index() {
 
 #[test]
 fn camera_looking_along_image_down_is_refused() {
-    let config = CameraConfig { image_down: [0.0, 0.0, 1.0], eye_offset: [0.0, 0.0, 0.8], ..CameraConfig::default() };
+    let config = CameraConfig { image_down: [0.0, 0.0, 1.0], eye_offset: [0.0, 0.0, 0.8], ..calibrated() };
     assert!(DepthCamera::new(&config, &world()).is_err());
     let _: Pose = CameraConfig::default().camera_in_world(&Point3::origin()).unwrap();
 }
