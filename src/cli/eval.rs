@@ -1,6 +1,8 @@
-//! `inhand eval [--scenarios DIR] [--tasks N] [--seeds N] [--slips LIST] [--out DIR] [--jobs N]
-//! [--shard I/N] [--json]`: random reachable tasks on every object, closed loop against open loop;
-//! `inhand eval merge DIR... [--out DIR]`: the parts of a sharded evaluation combined.
+//! `inhand eval [--scenarios DIR] [--tasks N] [--seeds N] [--slips LIST] [--lab realistic|ideal]
+//! [--out DIR] [--jobs N] [--shard I/N] [--json]`: random reachable tasks on every object, closed
+//! loop against open loop; `inhand eval merge DIR... [--out DIR]`: the parts of a sharded
+//! evaluation combined; `inhand eval compare BASE OTHER [--json]`: two evaluations of the same
+//! tasks compared run by run.
 
 use crate::eval::{
     merge, prepare, run_all, write_reports, EvalConfig, EvalHeader, Mode, Prepared, RunRecord, Shard, ShardManifest, Summary,
@@ -34,6 +36,11 @@ pub(super) struct EvalArgs {
     /// known model (`model`, the baseline).
     #[arg(long, value_enum, default_value = "perceived")]
     plan_on: crate::session::PlanOn,
+    /// The lab every run is made in: `realistic` (the scenarios over the lab's defaults: the arms
+    /// in view, a miscalibrated camera with the Kinect v2's artefacts, pushes that obey friction)
+    /// or `ideal` (all of those off), so that a paired evaluation says what they cost.
+    #[arg(long, value_enum, default_value = "realistic")]
+    lab: crate::eval::Lab,
     /// The seed the tasks are drawn from.
     #[arg(long, default_value_t = 0)]
     task_seed: u64,
@@ -63,6 +70,22 @@ enum EvalCommand {
     /// Combine the output folders of every part of a sharded evaluation (`--shard I/N`) into the
     /// `summary.md`, `runs.json`, plot and JSON that the unsharded evaluation writes.
     Merge(MergeArgs),
+    /// Compare two evaluations of the same tasks and seeds (the second made with `--tasks-from`
+    /// the first's folder) run by run: the paired difference of the success rates with its 95 %
+    /// interval, and the runs each lost or gained.
+    Compare(CompareArgs),
+}
+
+/// Arguments of `inhand eval compare`.
+#[derive(Debug, clap::Args)]
+struct CompareArgs {
+    /// The base evaluation's output folder (its `runs.json`).
+    base: PathBuf,
+    /// The other evaluation's output folder.
+    other: PathBuf,
+    /// Print the comparison as one JSON object.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Arguments of `inhand eval merge`.
@@ -98,8 +121,10 @@ fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool> {
 }
 
 pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> {
-    if let Some(EvalCommand::Merge(merge_args)) = &args.command {
-        return run_merge(merge_args);
+    match &args.command {
+        Some(EvalCommand::Merge(merge_args)) => return run_merge(merge_args),
+        Some(EvalCommand::Compare(compare_args)) => return run_compare(compare_args),
+        None => {}
     }
     if args.tasks == 0 || args.seeds == 0 || args.slips.is_empty() {
         return Err(Error::InvalidConfig("--tasks, --seeds and --slips must not be zero or empty".into()));
@@ -117,6 +142,7 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         ranges: TaskRanges::default(),
         out: args.output.out.clone(),
         plan_on: args.plan_on,
+        lab: args.lab,
         tasks_from: args.tasks_from.clone(),
     };
     if args.planning_only {
@@ -169,6 +195,7 @@ pub(super) fn run(args: &EvalArgs, interrupted: Arc<AtomicBool>) -> Result<i32> 
         task_seed: args.task_seed,
         max_pushes: args.max_pushes,
         plan_on: args.plan_on,
+        lab: args.lab,
         interrupted: was_interrupted,
         shard: args.shard,
         tasks_from: args.tasks_from.clone(),
@@ -186,6 +213,16 @@ fn run_merge(args: &MergeArgs) -> Result<i32> {
     spinner.finish_and_clear();
     let merged = merged?;
     report(&args.output.out, &merged.header, &merged.prepared, &merged.runs, &merged.summary, args.output.json)
+}
+
+fn run_compare(args: &CompareArgs) -> Result<i32> {
+    let comparison = crate::eval::compare(&args.base, &args.other)?;
+    if args.json {
+        super::print_json(&crate::eval::comparison_json(&comparison));
+    } else {
+        super::write_stdout(&crate::eval::comparison_markdown(&args.base, &args.other, &comparison));
+    }
+    Ok(0)
 }
 
 /// Writes the reports into `out` and prints the summary; an interrupted evaluation is an error

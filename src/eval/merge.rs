@@ -58,6 +58,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, pool: &rayon::ThreadPool) -> Result<M
         ranges: TaskRanges::default(),
         out: out.to_path_buf(),
         plan_on: header.plan_on,
+        lab: header.lab,
         tasks_from: header.tasks_from.clone(),
     };
     let prepared = prepare(&config, pool)?;

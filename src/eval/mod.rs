@@ -17,7 +17,9 @@
 
 mod causes;
 mod census;
+mod compare;
 mod frozen_tasks;
+mod lab;
 mod merge;
 mod plot;
 mod report;
@@ -29,8 +31,10 @@ mod tasks;
 
 pub use causes::FailureCause;
 pub use census::{census, census_json, census_markdown, CensusRow};
+pub use compare::{compare, comparison_json, comparison_markdown, Comparison, PairedModes};
 pub use report::{runs_json, summary_json, summary_markdown, EvalHeader};
 pub use frozen_tasks::{read_frozen_tasks, write_frozen_tasks, TASKS_FILE};
+pub use lab::Lab;
 pub use merge::{merge, Merged};
 pub use runs::{run_all, Mode, RunRecord, RunSpec};
 pub use shard::{Shard, ShardManifest, SHARD_FILE};
@@ -76,6 +80,8 @@ pub struct EvalConfig {
     pub out: PathBuf,
     /// What the runs plan on (`[perception] plan_on` of every task file).
     pub plan_on: crate::session::PlanOn,
+    /// The lab the runs are made in (the keys of every task file it sets).
+    pub lab: Lab,
     /// Take the tasks from this folder's `tasks.json` (an earlier evaluation's) instead of
     /// drawing them.
     pub tasks_from: Option<PathBuf>,
@@ -135,7 +141,7 @@ pub fn prepare(config: &EvalConfig, pool: &rayon::ThreadPool) -> Result<Prepared
             for &slip in &config.slips {
                 let name = format!("{}_task{}_slip{slip}", scenario.name, task.index);
                 let scenario_file = tasks_folder.join(format!("{name}.toml"));
-                let scenario_toml = task_scenario_toml(text, &scenario.path, &name, task, slip, config.plan_on)?;
+                let scenario_toml = task_scenario_toml(text, &scenario.path, &name, task, (slip, config.plan_on, config.lab))?;
                 std::fs::write(&scenario_file, &scenario_toml).map_err(|e| Error::io(&scenario_file, e))?;
                 for seed in 0..config.seeds {
                     for mode in Mode::BOTH {

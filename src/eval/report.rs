@@ -22,6 +22,8 @@ pub struct EvalHeader {
     pub max_pushes: usize,
     /// What the runs planned on.
     pub plan_on: crate::session::PlanOn,
+    /// The lab they ran in.
+    pub lab: super::Lab,
     /// Whether the evaluation was stopped before every run was made.
     pub interrupted: bool,
     /// The part of the run list made, when sharded (`None`: all of it, or a merge of the parts).
@@ -41,10 +43,11 @@ pub fn summary_markdown(header: &EvalHeader, objects: &[EvalObject], summary: &S
     };
     let _ = writeln!(
         md,
-        "{runs} runs: {tasks} × {} seed(s) × slip {} × closed and open loop, planning on {}; at most {} pushes a run (inhand {}).{}\n",
+        "{runs} runs: {tasks} × {} seed(s) × slip {} × closed and open loop, planning on {}, in {}; at most {} pushes a run (inhand {}).{}\n",
         header.seeds,
         list(&header.slips),
         header.plan_on.label(),
+        header.lab.label(),
         header.max_pushes,
         env!("CARGO_PKG_VERSION"),
         if header.interrupted { " **Interrupted: the runs not made are missing.**" } else { "" }

@@ -10,7 +10,7 @@
 //! reads the runs back in the list's order and writes the same `summary.md`, `runs.json`,
 //! `success_vs_slip.png` and JSON summary.
 
-use super::{EvalHeader, RunSpec};
+use super::{EvalHeader, Lab, RunSpec};
 use crate::session::PlanOn;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -80,6 +80,9 @@ pub struct ShardManifest {
     pub max_pushes: usize,
     /// `--plan-on`: `perceived` or `model`.
     pub plan_on: PlanOn,
+    /// `--lab`: `realistic` or `ideal` (manifests written before the option read as realistic).
+    #[serde(default)]
+    pub lab: Lab,
     /// `--tasks-from`, when the tasks were not drawn.
     #[serde(default)]
     pub tasks_from: Option<PathBuf>,
@@ -102,6 +105,7 @@ impl ShardManifest {
             task_seed: header.task_seed,
             max_pushes: header.max_pushes,
             plan_on: header.plan_on,
+            lab: header.lab,
             tasks_from: header.tasks_from.clone(),
             total_runs,
             interrupted: header.interrupted,
@@ -135,6 +139,7 @@ impl ShardManifest {
             task_seed: self.task_seed,
             max_pushes: self.max_pushes,
             plan_on: self.plan_on,
+            lab: self.lab,
             interrupted,
             shard: None,
             tasks_from: self.tasks_from.clone(),
@@ -144,7 +149,7 @@ impl ShardManifest {
     /// Whether `other` is a part of the same evaluation.
     pub fn same_evaluation(&self, other: &Self) -> bool {
         let key = |m: &Self| {
-            let parameters = (m.scenarios.clone(), m.tasks, m.seeds, m.slips.clone(), m.task_seed, m.max_pushes, m.plan_on);
+            let parameters = (m.scenarios.clone(), m.tasks, m.seeds, m.slips.clone(), m.task_seed, m.max_pushes, m.plan_on, m.lab);
             (parameters, m.tasks_from.clone(), m.total_runs, m.shard.count)
         };
         key(self) == key(other)

@@ -3,6 +3,7 @@
 //! `inhand run --scenario tasks/<file> --seed S [--open-loop]` repeats any run exactly.
 
 use super::tasks::EvalTask;
+use super::Lab;
 use crate::session::PlanOn;
 use crate::{Error, Result};
 use std::path::Path;
@@ -13,9 +14,9 @@ const OBJECT_FILE_KEYS: [&str; 5] = ["mesh", "cloud", "depth", "intrinsics", "ma
 
 /// The TOML of the scenario at `path` (whose text is `text`) with `task` as its `[grasp]` and
 /// `[goal]`, the push errors `[sim] slip` and `rotation_slip` both set to `slip`, `[perception]
-/// plan_on` set to `plan_on`, and its object's files named by absolute paths (so the file works
-/// from any folder).
-pub fn task_scenario_toml(text: &str, path: &Path, name: &str, task: &EvalTask, slip: f64, plan_on: PlanOn) -> Result<String> {
+/// plan_on` set to `plan_on`, the keys of `lab` ([`Lab::apply`]), and its object's files named by
+/// absolute paths (so the file works from any folder).
+pub fn task_scenario_toml(text: &str, path: &Path, name: &str, task: &EvalTask, (slip, plan_on, lab): (f64, PlanOn, Lab)) -> Result<String> {
     let mut table: Table = toml::from_str(text).map_err(|e| Error::file(path, e.message().replace('\n', " ")))?;
     let folder = std::path::absolute(path.parent().unwrap_or(Path::new("."))).map_err(|e| Error::io(path, e))?;
     if let Some(Value::Table(object)) = table.get_mut("object") {
@@ -51,11 +52,13 @@ pub fn task_scenario_toml(text: &str, path: &Path, name: &str, task: &EvalTask, 
     let perception = table.entry("perception").or_insert_with(|| Value::Table(Table::new()));
     let Value::Table(perception) = perception else { return Err(Error::file(path, "[perception] must be a table")) };
     perception.insert("plan_on".into(), Value::String(plan_on.as_str().into()));
+    lab.apply(&mut table);
     let header = format!(
-        "# Task {} ({:?}) of `inhand eval` on {}, slip {slip}.\n",
+        "# Task {} ({:?}) of `inhand eval` on {}, slip {slip}, {} lab.\n",
         task.index,
         task.kind,
-        path.display()
+        path.display(),
+        lab.as_str()
     );
     let body = toml::to_string(&table).map_err(|e| Error::file(path, format!("cannot write the task scenario: {e}")))?;
     Ok(header + &body)
@@ -84,7 +87,7 @@ mod tests {
             goal_offset: Vector2::new(0.05, -0.01),
             goal_angle: -0.3,
         };
-        let text = task_scenario_toml(original, Path::new("/tmp/objects/m.toml"), "m_task2", &task, 0.3, PlanOn::Model).unwrap();
+        let text = task_scenario_toml(original, Path::new("/tmp/objects/m.toml"), "m_task2", &task, (0.3, PlanOn::Model, Lab::Realistic)).unwrap();
         let scenario = Scenario::parse(&text, Path::new("/tmp/elsewhere/tasks/m_task2.toml")).unwrap();
         assert_eq!(scenario.name, "m_task2");
         assert_eq!(scenario.grasp, task.grasp);
@@ -93,7 +96,11 @@ mod tests {
         assert_eq!((scenario.sim.slip, scenario.sim.rotation_slip), (0.3, 0.3));
         assert_eq!(scenario.object.source, crate::scenario::ObjectSource::Mesh("/tmp/objects/meshes/m.stl".into()));
         assert_eq!(scenario.perception.plan_on, PlanOn::Model, "the baseline's choice is written, not the default");
-        let perceived = task_scenario_toml(original, Path::new("/tmp/objects/m.toml"), "m_task2", &task, 0.3, PlanOn::Perceived).unwrap();
-        assert_eq!(Scenario::parse(&perceived, Path::new("/t.toml")).unwrap().perception.plan_on, PlanOn::Perceived);
+        let perceived = task_scenario_toml(original, Path::new("/tmp/objects/m.toml"), "m_task2", &task, (0.3, PlanOn::Perceived, Lab::Ideal)).unwrap();
+        let ideal = Scenario::parse(&perceived, Path::new("/t.toml")).unwrap();
+        assert_eq!(ideal.perception.plan_on, PlanOn::Perceived);
+        // The lab's keys are written into the file; the realistic lab's are the defaults.
+        assert_eq!((ideal.camera.render_arms, ideal.sim.push_friction), (false, f64::INFINITY));
+        assert_eq!((scenario.camera.render_arms, scenario.sim.push_friction), (true, 0.3));
     }
 }

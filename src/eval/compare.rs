@@ -1,0 +1,217 @@
+//! `inhand eval compare BASE OTHER`: two evaluations of the same tasks and seeds (the second run
+//! with `--tasks-from` the first's folder) compared run by run. A change is judged by the
+//! paired difference of the success rates: pairs that agree carry no information, so the
+//! interval comes from the discordant pairs (the paired-proportions interval of Newcombe 1998,
+//! Wald form), far narrower than two independent rates' would be.
+
+use super::Mode;
+use crate::{Error, Result};
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Identifies a run in both evaluations: object, task, slip (as written), seed.
+type PairKey = (String, u64, String, u64);
+
+/// The paired comparison of one mode's runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairedModes {
+    /// The loop mode (`closed_loop` or `open_loop`).
+    pub mode: &'static str,
+    /// Runs present in both evaluations.
+    pub pairs: usize,
+    /// Successes in the base and in the other evaluation, over the pairs.
+    pub successes: (usize, usize),
+    /// Pairs reached only in the base, and only in the other.
+    pub discordant: (usize, usize),
+    /// The runs of each discordant kind, as `object task T slip S seed N`.
+    pub lost: Vec<String>,
+    /// See `lost`: reached only in the other evaluation.
+    pub gained: Vec<String>,
+}
+
+impl PairedModes {
+    /// The other's success rate minus the base's, as a fraction.
+    pub fn difference(&self) -> f64 {
+        if self.pairs == 0 {
+            return 0.0;
+        }
+        (self.successes.1 as f64 - self.successes.0 as f64) / self.pairs as f64
+    }
+
+    /// The 95 % interval of [`Self::difference`] over the pairs.
+    pub fn interval_95(&self) -> (f64, f64) {
+        let n = self.pairs as f64;
+        if self.pairs == 0 {
+            return (0.0, 0.0);
+        }
+        let (b, c) = (self.discordant.0 as f64, self.discordant.1 as f64);
+        let spread = 1.96 * ((b + c) - (c - b).powi(2) / n).max(0.0).sqrt() / n;
+        (self.difference() - spread, self.difference() + spread)
+    }
+}
+
+/// Both evaluations' runs, paired.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// Per mode, closed loop first.
+    pub modes: Vec<PairedModes>,
+    /// Runs of either evaluation without a partner in the other.
+    pub unpaired: usize,
+}
+
+/// Reads `base/runs.json` and `other/runs.json` and pairs their runs.
+pub fn compare(base: &Path, other: &Path) -> Result<Comparison> {
+    let (base_runs, other_runs) = (read_runs(base)?, read_runs(other)?);
+    let mut unpaired = base_runs.keys().filter(|k| !other_runs.contains_key(*k)).count();
+    unpaired += other_runs.keys().filter(|k| !base_runs.contains_key(*k)).count();
+    let modes = Mode::BOTH
+        .iter()
+        .map(|mode| {
+            let mut paired =
+                PairedModes { mode: mode.as_str(), pairs: 0, successes: (0, 0), discordant: (0, 0), lost: vec![], gained: vec![] };
+            for ((run_mode, key), &was) in base_runs.iter().filter(|((m, _), _)| m == mode.as_str()) {
+                let Some(&is) = other_runs.get(&(run_mode.clone(), key.clone())) else { continue };
+                paired.pairs += 1;
+                paired.successes.0 += usize::from(was);
+                paired.successes.1 += usize::from(is);
+                let name = format!("{} task {} slip {} seed {}", key.0, key.1, key.2, key.3);
+                match (was, is) {
+                    (true, false) => paired.lost.push(name),
+                    (false, true) => paired.gained.push(name),
+                    _ => {}
+                }
+            }
+            paired.discordant = (paired.lost.len(), paired.gained.len());
+            paired
+        })
+        .collect();
+    Ok(Comparison { modes, unpaired })
+}
+
+/// `dir/runs.json` as (mode, run) → success.
+fn read_runs(dir: &Path) -> Result<BTreeMap<(String, PairKey), bool>> {
+    let path = dir.join("runs.json");
+    let text = crate::files::read_text(&path, crate::files::MAX_REPORT_BYTES, "an evaluation's runs")?;
+    let json: Value = serde_json::from_str(&text).map_err(|e| Error::file(&path, format!("not JSON: {e}")))?;
+    let runs = json["runs"].as_array().ok_or_else(|| Error::file(&path, "no `runs` list"))?;
+    let mut found = BTreeMap::new();
+    for (index, run) in runs.iter().enumerate() {
+        let field = |name: &str| run.get(name).ok_or_else(|| Error::file(&path, format!("run {index} has no `{name}`")));
+        let text_of = |name: &str| field(name).and_then(|v| v.as_str().map(str::to_string).ok_or_else(|| Error::file(&path, format!("run {index}: `{name}` is not a string"))));
+        let count_of = |name: &str| field(name).and_then(|v| v.as_u64().ok_or_else(|| Error::file(&path, format!("run {index}: `{name}` is not a count"))));
+        let slip = field("slip")?.as_f64().ok_or_else(|| Error::file(&path, format!("run {index}: `slip` is not a number")))?;
+        let success = field("success")?.as_bool().ok_or_else(|| Error::file(&path, format!("run {index}: `success` is not true or false")))?;
+        let key = (text_of("mode")?, (text_of("object")?, count_of("task")?, slip.to_string(), count_of("seed")?));
+        if found.insert(key, success).is_some() {
+            return Err(Error::file(&path, format!("run {index} repeats an earlier run's object, task, slip, seed and mode")));
+        }
+    }
+    Ok(found)
+}
+
+/// The comparison as Markdown: a table per mode and the runs that changed.
+pub fn comparison_markdown(base: &Path, other: &Path, comparison: &Comparison) -> String {
+    let mut md = format!("# inhand eval compare\n\nBase `{}`, other `{}`.\n\n", base.display(), other.display());
+    md.push_str("| mode | pairs | base reached | other reached | difference | 95 % interval | lost | gained |\n|---|---|---|---|---|---|---|---|\n");
+    let percent = |x: f64| format!("{:+.1} points", 100.0 * x);
+    for m in &comparison.modes {
+        let rate = |s: usize| if m.pairs == 0 { "-".to_string() } else { format!("{s} ({:.1} %)", 100.0 * s as f64 / m.pairs as f64) };
+        let (low, high) = m.interval_95();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} .. {} | {} | {} |",
+            label(m.mode),
+            m.pairs,
+            rate(m.successes.0),
+            rate(m.successes.1),
+            percent(m.difference()),
+            percent(low),
+            percent(high),
+            m.discordant.0,
+            m.discordant.1
+        );
+    }
+    if comparison.unpaired > 0 {
+        let _ = writeln!(md, "\n{} run(s) have no partner in the other evaluation (not the same tasks, slips or seeds).", comparison.unpaired);
+    }
+    for m in &comparison.modes {
+        for (what, runs) in [("Lost", &m.lost), ("Gained", &m.gained)] {
+            if !runs.is_empty() {
+                let _ = writeln!(md, "\n{what} ({}): {}.", label(m.mode), runs.join("; "));
+            }
+        }
+    }
+    md
+}
+
+/// A mode's name in tables.
+fn label(mode: &str) -> String {
+    mode.replace('_', " ")
+}
+
+/// The comparison as JSON (`eval compare --json`).
+pub fn comparison_json(comparison: &Comparison) -> Value {
+    let modes: serde_json::Map<String, Value> = comparison
+        .modes
+        .iter()
+        .map(|m| {
+            let (low, high) = m.interval_95();
+            let value = json!({
+                "pairs": m.pairs, "base_successes": m.successes.0, "other_successes": m.successes.1,
+                "difference": m.difference(), "interval_95": [low, high], "lost": m.lost, "gained": m.gained,
+            });
+            (m.mode.to_string(), value)
+        })
+        .collect();
+    json!({ "schema_version": 1, "modes": modes, "unpaired": comparison.unpaired })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write_runs(dir: &Path, runs: &[(&str, u64, bool)]) {
+        let runs: Vec<Value> = runs
+            .iter()
+            .map(|(mode, task, success)| json!({ "object": "box", "task": task, "slip": 0.15, "seed": 0, "mode": mode, "success": success }))
+            .collect();
+        std::fs::create_dir_all(dir).unwrap();
+        std::fs::write(dir.join("runs.json"), json!({ "schema_version": 1, "runs": runs }).to_string()).unwrap();
+    }
+
+    #[test]
+    fn runs_are_paired_by_task_and_mode_and_the_interval_comes_from_the_discordant_pairs() {
+        let dir = tempfile::tempdir().unwrap();
+        let (base, other) = (dir.path().join("a"), dir.path().join("b"));
+        let mut base_runs = vec![("closed_loop", 0, true), ("closed_loop", 1, true), ("closed_loop", 2, false), ("open_loop", 0, false)];
+        let mut other_runs = vec![("closed_loop", 0, true), ("closed_loop", 1, false), ("closed_loop", 2, false), ("open_loop", 0, true)];
+        // Ten more closed-loop pairs that agree narrow the interval but leave the difference's sign.
+        base_runs.extend((3..13).map(|t| ("closed_loop", t, true)));
+        other_runs.extend((3..13).map(|t| ("closed_loop", t, true)));
+        other_runs.push(("closed_loop", 99, true));
+        write_runs(&base, &base_runs);
+        write_runs(&other, &other_runs);
+        let comparison = compare(&base, &other).unwrap();
+        let closed = &comparison.modes[0];
+        assert_eq!((closed.mode, closed.pairs, closed.successes, closed.discordant), ("closed_loop", 13, (12, 11), (1, 0)));
+        assert_eq!(closed.lost, ["box task 1 slip 0.15 seed 0"]);
+        assert!((closed.difference() + 1.0 / 13.0).abs() < 1e-12);
+        let (low, high) = closed.interval_95();
+        assert!(low < closed.difference() && closed.difference() < high && high < 0.1, "{low} .. {high}");
+        let open = &comparison.modes[1];
+        assert_eq!((open.pairs, open.successes, open.gained.len()), (1, (0, 1), 1));
+        assert_eq!(comparison.unpaired, 1);
+        let md = comparison_markdown(&base, &other, &comparison);
+        assert!(md.contains("| closed loop | 13 | 12 (92.3 %) | 11 (84.6 %) | -7.7 points |"), "{md}");
+    }
+
+    #[test]
+    fn a_runs_file_without_a_field_is_refused_with_the_run_named() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("runs.json"), r#"{"runs": [{"object": "box", "task": 0, "slip": 0.1, "seed": 0, "mode": "closed_loop"}]}"#).unwrap();
+        let error = compare(dir.path(), dir.path()).unwrap_err().to_string();
+        assert!(error.contains("run 0 has no `success`"), "{error}");
+    }
+}
