@@ -4,6 +4,7 @@
 //! same lab with all of those turned off, so that a paired evaluation on the same tasks and seeds
 //! says what they cost (issue 16).
 
+use super::task_file::subtable;
 use toml::{Table, Value};
 
 /// The lab of every run of an evaluation.
@@ -37,33 +38,22 @@ impl Lab {
 
     /// Sets a task scenario's keys for this lab (`table` is the whole scenario): nothing for the
     /// realistic lab; for the ideal one, the keys that turn each realistic feature off, written
-    /// out so that the task file says which lab it is.
-    pub fn apply(self, table: &mut Table) {
+    /// out so that the task file says which lab it is. Refused when `[camera]`, its `artefacts`
+    /// or `[sim]` is not a table.
+    pub fn apply(self, table: &mut Table) -> Result<(), String> {
         if self == Lab::Realistic {
-            return;
+            return Ok(());
         }
-        let camera = subtable(table, "camera");
+        let camera = subtable(table, "camera")?;
         camera.insert("calibration_error_m".into(), Value::Float(0.0));
         camera.insert("calibration_error_deg".into(), Value::Float(0.0));
         camera.insert("render_arms".into(), Value::Boolean(false));
-        let artefacts = subtable(camera, "artefacts");
+        let artefacts = subtable(camera, "artefacts")?;
         for key in ["flying_pixel_probability", "multipath_gain", "multipath_max_m", "temporal_jitter_m"] {
             artefacts.insert(key.into(), Value::Float(0.0));
         }
-        subtable(table, "sim").insert("push_friction".into(), Value::Float(f64::INFINITY));
-    }
-}
-
-/// `table[key]` as a table, created empty when missing (a non-table value is replaced: the
-/// scenario parser would refuse it anyway).
-fn subtable<'a>(table: &'a mut Table, key: &str) -> &'a mut Table {
-    let entry = table.entry(key).or_insert_with(|| Value::Table(Table::new()));
-    if !entry.is_table() {
-        *entry = Value::Table(Table::new());
-    }
-    match entry {
-        Value::Table(inner) => inner,
-        _ => unreachable!("made a table above"),
+        subtable(table, "sim")?.insert("push_friction".into(), Value::Float(f64::INFINITY));
+        Ok(())
     }
 }
 
@@ -76,7 +66,7 @@ mod tests {
     fn the_ideal_lab_turns_every_realistic_feature_off_and_keeps_the_rest_of_the_scenario() {
         let text = "[camera]\neye_offset = [0.0, 0.0, 0.8]\n[camera.artefacts]\nmultipath_radius_px = 4\n[sim]\nslip = 0.2\n";
         let mut table: Table = toml::from_str(text).unwrap();
-        Lab::Ideal.apply(&mut table);
+        Lab::Ideal.apply(&mut table).unwrap();
         let camera: CameraConfig = table["camera"].clone().try_into().unwrap();
         let sim: SimConfig = table["sim"].clone().try_into().unwrap();
         assert_eq!((camera.calibration_error_m, camera.calibration_error_deg, camera.render_arms), (0.0, 0.0, false));
@@ -85,7 +75,7 @@ mod tests {
         assert_eq!((sim.push_friction, sim.slip), (f64::INFINITY, 0.2));
         // The realistic lab leaves the scenario as it is.
         let mut realistic: Table = toml::from_str(text).unwrap();
-        Lab::Realistic.apply(&mut realistic);
+        Lab::Realistic.apply(&mut realistic).unwrap();
         assert_eq!(realistic, toml::from_str::<Table>(text).unwrap());
     }
 }

@@ -45,14 +45,12 @@ pub fn task_scenario_toml(text: &str, path: &Path, name: &str, task: &EvalTask, 
             ("angle".to_string(), Value::Float(task.goal_angle)),
         ])),
     );
-    let sim = table.entry("sim").or_insert_with(|| Value::Table(Table::new()));
-    let Value::Table(sim) = sim else { return Err(Error::file(path, "[sim] must be a table")) };
+    let sim = subtable(&mut table, "sim").map_err(|why| Error::file(path, why))?;
     sim.insert("slip".into(), Value::Float(slip));
     sim.insert("rotation_slip".into(), Value::Float(slip));
-    let perception = table.entry("perception").or_insert_with(|| Value::Table(Table::new()));
-    let Value::Table(perception) = perception else { return Err(Error::file(path, "[perception] must be a table")) };
+    let perception = subtable(&mut table, "perception").map_err(|why| Error::file(path, why))?;
     perception.insert("plan_on".into(), Value::String(plan_on.as_str().into()));
-    lab.apply(&mut table);
+    lab.apply(&mut table).map_err(|why| Error::file(path, why))?;
     let header = format!(
         "# Task {} ({:?}) of `inhand eval` on {}, slip {slip}, {} lab.\n",
         task.index,
@@ -62,6 +60,15 @@ pub fn task_scenario_toml(text: &str, path: &Path, name: &str, task: &EvalTask, 
     );
     let body = toml::to_string(&table).map_err(|e| Error::file(path, format!("cannot write the task scenario: {e}")))?;
     Ok(header + &body)
+}
+
+/// `table[key]` as a table, created empty when missing; refused (saying which) when the key
+/// holds anything else.
+pub(super) fn subtable<'a>(table: &'a mut Table, key: &str) -> std::result::Result<&'a mut Table, String> {
+    match table.entry(key).or_insert_with(|| Value::Table(Table::new())) {
+        Value::Table(inner) => Ok(inner),
+        _ => Err(format!("[{key}] must be a table")),
+    }
 }
 
 fn floats<'a>(values: impl Iterator<Item = &'a f64>) -> Value {
