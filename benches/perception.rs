@@ -16,6 +16,10 @@
 //!   (`urdf_filter/baseline_gripper_boxes/threads_1`: back-projecting the frame and dropping the
 //!   points within 6 mm of the six gripper boxes, as `perception::remove_robot` did up to
 //!   1cc118b; it never removed the arms).
+//! - A whole frame's object view on the same lab frame (`GraspEstimator::object_view`: depth
+//!   filter, URDF filter, table, crop, normals) with the camera's pose refined on the robot
+//!   (`object_view/refined_on_robot/threads_1`) and with the calibrated pose
+//!   (`object_view/calibrated/threads_1`), in the same run.
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use inhand::cloud::{MeshSampling, PointCloud, SpatialGrid, estimate_normals};
@@ -33,7 +37,7 @@ use inhand::control::{Arm, DualArm, DualArmModel};
 use inhand::parry3d::bounding_volume::BoundingVolume;
 use inhand::perception::{PlacedFilterMesh, RobotBody, remove_robot_pixels};
 use inhand::scenario::Scenario;
-use inhand::session::{RobotFilterModel, Task, gripper_bodies};
+use inhand::session::{GraspEstimator, RobotFilterModel, RobotView, Task, gripper_bodies};
 use inhand::sim::{DepthCamera, ObjectModel, ProceduralShape, SimRobot};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -287,6 +291,9 @@ struct LabFrame {
     frame: DepthFrame,
     parts: Vec<PlacedFilterMesh>,
     boxes: Vec<RobotBody>,
+    robot: RobotView,
+    task: Task,
+    scenario: Scenario,
 }
 
 fn lab_frame() -> Option<LabFrame> {
@@ -298,8 +305,11 @@ fn lab_frame() -> Option<LabFrame> {
     let frame = camera.render_lab(robot.world(), &robot.surfaces().ok()?, 0, 0.0).ok()?.frame;
     let (joints, fingers) = (robot.joint_positions(), [robot.finger_position(Arm::Left), robot.finger_position(Arm::Right)]);
     let model = DualArmModel::yumi();
-    let parts = RobotFilterModel::yumi(0.006).ok()?.place(&model.placed_parts(&joints, fingers));
-    Some(LabFrame { frame, parts, boxes: gripper_bodies(&model, &joints, fingers) })
+    let placed = model.placed_parts(&joints, fingers);
+    let parts = RobotFilterModel::yumi(0.006).ok()?.place(&placed);
+    let boxes = gripper_bodies(&model, &joints, fingers);
+    let robot = RobotView { fingertip_in_world: robot.world().fingertip_in_world(), bodies: boxes.clone(), parts: placed };
+    Some(LabFrame { frame, parts, boxes, robot, task, scenario })
 }
 
 /// The baseline: the frame back-projected to the world and the points within `margin` of the
@@ -334,6 +344,14 @@ fn bench_urdf_filter(c: &mut Criterion) {
     c.bench_function("urdf_filter/baseline_gripper_boxes/threads_1", |b| {
         b.iter(|| pool.install(|| black_box(box_removal_baseline(&lab.frame, &lab.boxes, 0.006))))
     });
+    for (name, refine) in [("calibrated", false), ("refined_on_robot", true)] {
+        let mut config = lab.scenario.perception.clone();
+        config.refine_camera = refine;
+        let Ok(estimator) = GraspEstimator::new(config, lab.task.plane) else { return };
+        c.bench_function(&format!("object_view/{name}/threads_1"), |b| {
+            b.iter(|| pool.install(|| black_box(estimator.object_view(&lab.frame, &lab.robot).is_ok())))
+        });
+    }
 }
 
 criterion_group! {

@@ -46,6 +46,14 @@ impl PartKind {
         }
     }
 
+    /// Its mesh as a parry triangle mesh (link frame), for ray casts and surface samples.
+    pub(crate) fn trimesh(self) -> crate::Result<parry3d_f64::shape::TriMesh> {
+        let mesh = self.mesh().read()?;
+        let vertices = mesh.positions.iter().map(|p| nalgebra::Point3::new(p[0].into(), p[1].into(), p[2].into())).collect();
+        parry3d_f64::shape::TriMesh::new(vertices, mesh.triangles)
+            .map_err(|e| crate::Error::InvalidConfig(format!("the robot's {self:?} mesh does not mesh: {e:?}")))
+    }
+
     /// Its place in [`PartKind::ALL`].
     pub fn index(self) -> usize {
         match self {

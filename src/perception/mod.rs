@@ -23,7 +23,8 @@
 //! [`FilterMesh::inflated_hull`]) at the reported joint state and drops the readings between a
 //! part's front and back faces, within a tolerance. Then [`segment_object`] removes the
 //! table (RANSAC + least-squares [`fit_plane`], seeded, optionally constrained to a known up
-//! direction) and crops to a [`CropRegion`] around the grasp.
+//! direction), crops to a [`CropRegion`] around the grasp and drops the clusters too small to be
+//! the object ([`drop_small_clusters`]: specks of the table the Kinect's artefacts lifted off it).
 //!
 //! **4. Register.** Build an [`IcpTarget`] from the object model once per model update, then
 //! [`register`] each frame's object cloud to it from the controller's expected motion, on the
@@ -86,6 +87,8 @@
 
 mod alignment;
 mod camera;
+mod camera_refinement;
+mod clusters;
 mod depth_filter;
 mod depth_io;
 mod filter_mesh;
@@ -105,6 +108,8 @@ mod voxel_index;
 
 pub use alignment::alignment_costs;
 pub use camera::{CameraConfig, parse_camera_json, read_camera_json};
+pub use clusters::{ClusterFilter, drop_small_clusters};
+pub use camera_refinement::{CameraCorrection, CameraFit, CameraRefinementConfig, refine_camera_pose};
 pub use depth_filter::{BilateralFilter, DepthFilter, Smoothing, back_project, depth_view_cloud, filter_depth};
 pub use depth_io::{RawImage, read_depth_frame, read_depth_png, read_mask_png, write_depth_png};
 pub(crate) use depth_io::write_png;

@@ -3,6 +3,7 @@
 //! robot is gone before back-projection, by the URDF filter on the depth image
 //! ([`super::remove_robot_pixels`]).
 
+use super::clusters::{ClusterFilter, drop_small_clusters};
 use crate::cloud::PointCloud;
 use crate::geometry::Pose;
 use crate::{Error, Result};
@@ -165,10 +166,12 @@ pub struct Segmentation {
     pub table: Option<PlaneFit>,
     /// Region around the grasp.
     pub crop: Option<CropRegion>,
+    /// The clusters the view keeps, after the crop.
+    pub clusters: Option<ClusterFilter>,
 }
 
 /// Applies the segmentation: table removal (on the whole view, where the table dominates), then
-/// the crop. An error when nothing is left.
+/// the crop, then the small clusters' removal. An error when nothing is left.
 pub fn segment_object(cloud: &PointCloud, segmentation: &Segmentation) -> Result<PointCloud> {
     let empty = |stage: &str| Error::InvalidCloud(format!("segmentation left no point after {stage}"));
     let mut current = cloud.clone();
@@ -180,6 +183,9 @@ pub fn segment_object(cloud: &PointCloud, segmentation: &Segmentation) -> Result
     }
     if let Some(region) = &segmentation.crop {
         current = crop(&current, region).ok_or_else(|| empty("cropping"))?;
+    }
+    if let Some(filter) = &segmentation.clusters {
+        current = drop_small_clusters(&current, filter).ok_or_else(|| empty("dropping the clusters too small to be the object"))?;
     }
     Ok(current)
 }

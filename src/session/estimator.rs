@@ -4,9 +4,10 @@
 
 use super::overlap_gate::{overlap_gate, seen_overlap};
 use super::hypotheses::{is_tight_fit, most_plausible};
-use super::object_view::object_view;
+use super::object_view::{object_view, ObjectView};
 use super::perception_config::PerceptionConfig;
 use super::robot_bodies::RobotFilterModel;
+use super::robot_surface::RobotSurfaceModel;
 use super::{PlanningModel, SessionConfig};
 use crate::cloud::PointCloud;
 use crate::control::PlacedPart;
@@ -93,11 +94,14 @@ pub struct GraspEstimator {
     unconfirmed: Option<GraspEstimate>,
     /// The robot model the URDF filter renders into each frame.
     robot_filter: Arc<RobotFilterModel>,
+    /// The robot's surface each frame's camera pose is refined on.
+    robot_surface: Arc<RobotSurfaceModel>,
     /// A known model of the object (object frame) every view is registered to
     /// ([`Self::register_views_to`]); `None` when the first view defines the model.
     known_model: Option<IcpTarget>,
-    /// The object points of the last frame (world frame), when it had any.
-    last_view: Option<PointCloud>,
+    /// The object points of the last frame (world frame), when it had any, and the camera pose
+    /// they were placed with.
+    last_view: Option<(PointCloud, Pose)>,
 }
 
 impl GraspEstimator {
@@ -109,6 +113,7 @@ impl GraspEstimator {
             return Err(Error::InvalidConfig(format!("[perception] robot_depth_tolerance_m must be ≥ 0 m, got {tolerance}")));
         }
         let robot_filter = Arc::new(RobotFilterModel::yumi(config.robot_margin_m)?);
+        let robot_surface = Arc::new(RobotSurfaceModel::yumi()?);
         Ok(Self {
             config,
             plane,
@@ -119,6 +124,7 @@ impl GraspEstimator {
             last_grasp: None,
             unconfirmed: None,
             robot_filter,
+            robot_surface,
             known_model: None,
             last_view: None,
         })
@@ -167,20 +173,20 @@ impl GraspEstimator {
         self.model.take_delta()
     }
 
-    /// The object points of one frame in the world frame, and its filtered depth
-    /// ([`object_view`]).
-    pub fn object_view(&self, frame: &DepthFrame, robot: &RobotView) -> Result<(PointCloud, Vec<u16>)> {
-        object_view(&self.config, &self.robot_filter, frame, robot, self.frames_seen)
+    /// The object points of one frame in the world frame, its filtered depth and the camera
+    /// pose they were placed with ([`object_view`]).
+    pub fn object_view(&self, frame: &DepthFrame, robot: &RobotView) -> Result<ObjectView> {
+        object_view(&self.config, (&self.robot_filter, &self.robot_surface), frame, robot, self.frames_seen)
     }
 
     /// Counts `frame` and segments its object view ([`Self::object_view`]); a frame with no
     /// object in it is the observation `Failed`.
-    fn next_view(&mut self, frame: &DepthFrame, robot: &RobotView) -> Result<std::result::Result<(PointCloud, Vec<u16>), Observation>> {
+    fn next_view(&mut self, frame: &DepthFrame, robot: &RobotView) -> Result<std::result::Result<ObjectView, Observation>> {
         self.frames_seen += 1;
         self.last_view = None;
         match self.object_view(frame, robot) {
             Ok(view) => {
-                self.last_view = Some(view.0.clone());
+                self.last_view = Some((view.points.clone(), view.camera_in_world));
                 Ok(Ok(view))
             }
             Err(Error::InvalidCloud(why)) => Ok(Err(Observation::Failed(format!("no object in view: {why}")))),
@@ -188,9 +194,10 @@ impl GraspEstimator {
         }
     }
 
-    /// The object points (world frame) segmented from the last observed frame, if it had any.
-    pub fn last_view(&self) -> Option<&PointCloud> {
-        self.last_view.as_ref()
+    /// The object points (world frame) segmented from the last observed frame, if it had any,
+    /// and the camera pose they were placed with.
+    pub fn last_view(&self) -> Option<(&PointCloud, &Pose)> {
+        self.last_view.as_ref().map(|(points, camera)| (points, camera))
     }
 
     /// Observes `frame`. The first observation defines the model with the stated initial grasp
@@ -206,13 +213,14 @@ impl GraspEstimator {
         expected_object_in_fingertip: &Pose,
         guesses: &[Pose],
     ) -> Result<Observation> {
-        let (view_world, depth) = match self.next_view(frame, robot)? {
+        let view = match self.next_view(frame, robot)? {
             Ok(view) => view,
             Err(failed) => return Ok(failed),
         };
         let Some(fused) = &self.target else {
-            return self.first_view(&view_world, (frame, depth), robot, expected_object_in_fingertip);
+            return self.first_view((frame, view), robot, expected_object_in_fingertip);
         };
+        let view_world = &view.points;
         let target = self.known_model.as_ref().unwrap_or(fused);
         // From each guess twice: coarse to fine, and the fine stage alone. After a turn part of
         // the view shows surface no frame has seen; the coarse stage pairs it with seen surface
@@ -226,7 +234,7 @@ impl GraspEstimator {
         for guess in guesses {
             let guess_target = (robot.fingertip_in_world * guess).inverse();
             for config in [icp, &local] {
-                let result = overlap_gate(&self.config, &self.space, &view_world, self.register_grasp(&view_world, target, &guess_target, config)?);
+                let result = overlap_gate(&self.config, &self.space, view_world, self.register_grasp(view_world, target, &guess_target, config)?);
                 tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, conditioning = result.conditioning, view = view_world.len(), coarse = config.coarse_stage, "registration from a guess");
                 results.push(result);
             }
@@ -242,7 +250,7 @@ impl GraspEstimator {
             // Nothing near the expected poses explains the view plausibly: search the whole
             // plane around them too (the object may have jumped, or the fit found a wrong minimum).
             let found = relocalise(
-                &view_world,
+                view_world,
                 target,
                 &expected_world.inverse(),
                 (&self.plane.normal(), &contact),
@@ -252,7 +260,7 @@ impl GraspEstimator {
             for r in &found {
                 tracing::debug!(status = ?r.status, inlier_ratio = r.inlier_ratio, rmse = r.rmse, "plane search: a refined cell");
             }
-            let found: Vec<IcpResult> = found.into_iter().map(|r| overlap_gate(&self.config, &self.space, &view_world, r)).collect();
+            let found: Vec<IcpResult> = found.into_iter().map(|r| overlap_gate(&self.config, &self.space, view_world, r)).collect();
             let pool: Vec<IcpResult> = results.iter().chain(&found).copied().collect();
             if pool.iter().all(|r| r.inliers == 0) {
                 return Ok(Observation::Lost(format!(
@@ -263,7 +271,7 @@ impl GraspEstimator {
             chosen = most_plausible(&pool, &expected_world);
         }
         let Some(result) = chosen else {
-            let why = results.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no guess".into(), |r| self.refusal(r, &view_world));
+            let why = results.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no guess".into(), |r| self.refusal(r, view_world));
             return Ok(Observation::Failed(format!("registration not trusted ({why}), nor found by a search of the sliding plane")));
         };
         if !plausible(&result) {
@@ -272,9 +280,9 @@ impl GraspEstimator {
             }
         }
         self.unconfirmed = None;
-        let result = self.fitted_to_free_space(&view_world, robot, result);
+        let result = self.fitted_to_free_space(view_world, robot, result);
         let object_in_world = result.target_from_source.inverse();
-        self.fuse(&view_world, (frame, depth), object_in_world, robot, Some(result))
+        self.fuse((frame, view), object_in_world, robot, Some(result))
     }
 
     /// The first view fused: at the stated grasp, or where it registers to the known model
@@ -283,15 +291,15 @@ impl GraspEstimator {
     /// register to is the observation `Failed`, with the best attempt's reason.
     fn first_view(
         &mut self,
-        view_world: &PointCloud,
-        (frame, depth): (&DepthFrame, Vec<u16>),
+        (frame, view): (&DepthFrame, ObjectView),
         robot: &RobotView,
         stated_object_in_fingertip: &Pose,
     ) -> Result<Observation> {
         let stated_world = robot.fingertip_in_world * stated_object_in_fingertip;
         let Some(known) = &self.known_model else {
-            return self.fuse(view_world, (frame, depth), stated_world, robot, None);
+            return self.fuse((frame, view), stated_world, robot, None);
         };
+        let view_world = &view.points;
         let (_, contact) = planar_grasp(stated_object_in_fingertip, &self.plane);
         let mut pool = vec![self.register_grasp(view_world, known, &stated_world.inverse(), &self.config.icp)?];
         let plane = (&self.plane.normal(), &contact);
@@ -303,7 +311,7 @@ impl GraspEstimator {
                 "the first view does not register to the known model ({why}), from the stated grasp nor by a search of the sliding plane"
             )));
         };
-        self.fuse(view_world, (frame, depth), result.target_from_source.inverse(), robot, Some(result))
+        self.fuse((frame, view), result.target_from_source.inverse(), robot, Some(result))
     }
 
     /// A registered grasp confident and far from any plausible motion is trusted only when a
@@ -393,12 +401,12 @@ impl GraspEstimator {
     /// the estimate keeps `held`'s uncertainty. Registering instead would have to match a view
     /// that shows what the model has not seen yet, the very reason to look.
     pub fn observe_held(&mut self, frame: &DepthFrame, robot: &RobotView, held: &GraspEstimate) -> Result<Observation> {
-        let (view_world, depth) = match self.next_view(frame, robot)? {
+        let view = match self.next_view(frame, robot)? {
             Ok(view) => view,
             Err(failed) => return Ok(failed),
         };
         let object_in_world = robot.fingertip_in_world * held.object_in_fingertip;
-        Ok(match self.fuse(&view_world, (frame, depth), object_in_world, robot, None)? {
+        Ok(match self.fuse((frame, view), object_in_world, robot, None)? {
             Observation::Estimated(estimate) => Observation::Estimated(Estimate {
                 grasp: GraspEstimate {
                     position_sigma_m: held.position_sigma_m,
@@ -416,12 +424,12 @@ impl GraspEstimator {
     /// observed space.
     fn fuse(
         &mut self,
-        view_world: &PointCloud,
-        (frame, depth): (&DepthFrame, Vec<u16>),
+        (frame, view): (&DepthFrame, ObjectView),
         object_in_world: Pose,
         robot: &RobotView,
         registration: Option<IcpResult>,
     ) -> Result<Observation> {
+        let view_world = &view.points;
         let view_object = view_world.transformed(&object_in_world.inverse());
         self.model.integrate(&view_object)?;
         let model = self.model.to_cloud().ok_or_else(|| Error::InvalidCloud("the fused model is empty".into()))?;
@@ -445,7 +453,7 @@ impl GraspEstimator {
         let world_to_object = object_in_world.inverse();
         let bodies = robot.bodies.iter().map(|b| RobotBody { shape: b.shape.clone(), pose: world_to_object * b.pose }).collect();
         let hidden = HiddenBodies { bodies, margin_m: self.config.robot_margin_m };
-        Arc::make_mut(&mut self.space).add_view(depth, frame.intrinsics, world_to_object * frame.camera_in_world, hidden);
+        Arc::make_mut(&mut self.space).add_view(view.depth, frame.intrinsics, world_to_object * view.camera_in_world, hidden);
         self.last_grasp = Some(grasp.grasp);
         Ok(Observation::Estimated(Estimate { grasp, object_in_world, registration, model_points: model.len() }))
     }

@@ -7,7 +7,7 @@ use super::source::GroundTruth;
 use super::task::Task;
 use super::SessionConfig;
 use crate::cloud::PointCloud;
-use crate::geometry::{PlanarGrasp, wrap_angle};
+use crate::geometry::{PlanarGrasp, Pose, wrap_angle};
 use crate::perception::{DepthFrame, GraspEstimate};
 use crate::record::{EstimateCalibration, SessionOutcome, Verdict};
 use nalgebra::{Matrix3, Vector3};
@@ -47,9 +47,10 @@ impl TruthChecks {
         }
     }
 
-    /// Counts the robot's points left in `view`, the object view segmented from `frame`.
-    pub(super) fn view(&mut self, truth: &dyn GroundTruth, view: &PointCloud, frame: &DepthFrame) {
-        if let Some(robot) = truth.robot_points(view.points(), frame) {
+    /// Counts the robot's points left in `view`, the object view segmented from `frame` and
+    /// placed with the camera pose `camera_in_world`.
+    pub(super) fn view(&mut self, truth: &dyn GroundTruth, (view, camera_in_world): (&PointCloud, &Pose), frame: &DepthFrame) {
+        if let Some(robot) = truth.robot_points(view.points(), frame, camera_in_world) {
             self.robot_point_fractions.push(robot as f64 / view.len().max(1) as f64);
         }
     }

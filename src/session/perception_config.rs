@@ -2,7 +2,7 @@
 //! session plans on.
 
 use super::motion_gate::MotionGate;
-use crate::perception::{DepthFilter, FreeSpaceFitConfig, FusionConfig, IcpConfig, IcpTargetConfig, RelocaliseConfig};
+use crate::perception::{CameraRefinementConfig, ClusterFilter, DepthFilter, FreeSpaceFitConfig, FusionConfig, IcpConfig, IcpTargetConfig, RelocaliseConfig};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the perception pipeline (the scenario's optional `[perception]` table).
@@ -22,8 +22,19 @@ pub struct PerceptionConfig {
     /// The URDF filter drops the readings inside a rendered robot part along their pixel's ray,
     /// the part's depth span widened by this on both sides, metres.
     pub robot_depth_tolerance_m: f64,
+    /// Whether each frame's camera pose is refined on the robot it sees near the grasp (the
+    /// calibrated pose otherwise): the calibration's residual error then no longer moves the
+    /// view against the fingers.
+    pub refine_camera: bool,
+    /// How the camera's pose is refined.
+    #[serde(skip)]
+    pub camera_refinement: CameraRefinementConfig,
     /// Views are cropped to this radius around the grasping fingertip, metres.
     pub crop_radius_m: f64,
+    /// The clusters of a view kept as the object (smaller ones are specks the table's removal
+    /// left).
+    #[serde(skip)]
+    pub clusters: ClusterFilter,
     /// ICP parameters.
     #[serde(skip)]
     pub icp: IcpConfig,
@@ -99,7 +110,10 @@ impl Default for PerceptionConfig {
             table_threshold_m: 0.006,
             robot_margin_m: 0.006,
             robot_depth_tolerance_m: 0.004,
+            refine_camera: true,
+            camera_refinement: CameraRefinementConfig::default(),
             crop_radius_m: 0.3,
+            clusters: ClusterFilter::default(),
             // Elongated round objects (a bottle's body) are weakly conditioned along their axis,
             // their ends still fix it: accept a lower conditioning than the library's default,
             // which still refuses a plane (≈ 2e-4).

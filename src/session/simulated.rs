@@ -109,13 +109,12 @@ impl GroundTruth for SimTruth {
         self.0.borrow().world().object_in_fingertip()
     }
 
-    /// Each point is projected back to its pixel through the pose the frame reports (the one
-    /// perception back-projected with) and counted when the simulator drew an arm link, the
-    /// body or a gripper there.
-    fn robot_points(&self, points: &[Point3<f64>], frame: &DepthFrame) -> Option<usize> {
+    /// Each point is projected back to its pixel through the pose perception back-projected it
+    /// with and counted when the simulator drew an arm link, the body or a gripper there.
+    fn robot_points(&self, points: &[Point3<f64>], frame: &DepthFrame, camera_in_world: &Pose) -> Option<usize> {
         let labels = self.1.borrow();
         let k = &frame.intrinsics;
-        let world_in_camera = frame.camera_in_world.inverse();
+        let world_in_camera = camera_in_world.inverse();
         let label_at = |p: &Point3<f64>| {
             let c = world_in_camera * p;
             let [col, row] = k.project(&c).map(f64::round);

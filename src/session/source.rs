@@ -19,9 +19,10 @@ pub trait GroundTruth {
     /// The true `object_in_fingertip`.
     fn object_in_fingertip(&self) -> Pose;
 
-    /// How many of `points` (world frame, back-projected from the last captured `frame` at its
-    /// reported camera pose) were read from pixels that showed the robot; `None` when unknown.
-    fn robot_points(&self, _points: &[Point3<f64>], _frame: &DepthFrame) -> Option<usize> {
+    /// How many of `points` (world frame, back-projected from the last captured `frame` at the
+    /// camera pose `camera_in_world`, the one perception placed them with) were read from pixels
+    /// that showed the robot; `None` when unknown.
+    fn robot_points(&self, _points: &[Point3<f64>], _frame: &DepthFrame, _camera_in_world: &Pose) -> Option<usize> {
         None
     }
 }

@@ -1,6 +1,7 @@
 //! A miscalibrated camera (issue 16, item 3): the camera's true pose differs from the calibrated
 //! pose that perception is told by a seeded error of fixed size, as after a real hand-eye
-//! calibration, whose residual error no later fit can see.
+//! calibration. Nothing but the frame itself can reveal it: perception refines the pose on the
+//! robot it sees ([`crate::perception::refine_camera_pose`]).
 
 use crate::geometry::Pose;
 use crate::{Error, Result};

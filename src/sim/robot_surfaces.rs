@@ -7,7 +7,6 @@ use super::gripper::SurfaceLabel;
 use crate::control::{Arm, DualArmModel, JointVector, PartKind};
 use crate::geometry::Pose;
 use crate::{Error, Result};
-use nalgebra::Point3;
 use parry3d_f64::shape::TriMesh;
 use std::sync::{Arc, OnceLock};
 
@@ -25,18 +24,7 @@ pub struct RobotSurface {
 /// Each part kind's mesh, read once per process (in [`PartKind::ALL`] order).
 fn part_meshes() -> Result<&'static [Arc<TriMesh>]> {
     static MESHES: OnceLock<std::result::Result<Vec<Arc<TriMesh>>, String>> = OnceLock::new();
-    let read = || -> Result<Vec<Arc<TriMesh>>> {
-        PartKind::ALL
-            .iter()
-            .map(|kind| {
-                let mesh = kind.mesh().read()?;
-                let vertices = mesh.positions.iter().map(|p| Point3::new(p[0].into(), p[1].into(), p[2].into())).collect();
-                TriMesh::new(vertices, mesh.triangles)
-                    .map(Arc::new)
-                    .map_err(|e| Error::InvalidConfig(format!("the robot's {kind:?} mesh does not mesh: {e:?}")))
-            })
-            .collect()
-    };
+    let read = || -> Result<Vec<Arc<TriMesh>>> { PartKind::ALL.iter().map(|kind| kind.trimesh().map(Arc::new)).collect() };
     MESHES
         .get_or_init(|| read().map_err(|e| e.to_string()))
         .as_ref()

@@ -31,7 +31,7 @@ fn surface_counts(stem: &str, config: impl Fn(&mut PerceptionConfig)) -> Surface
     config(&mut perception);
     let rendered = camera.render_lab(robot.world(), &robot.surfaces().unwrap(), 0, 0.0).unwrap();
     let estimator = GraspEstimator::new(perception, task.plane).unwrap();
-    let (view, _) = estimator.object_view(&rendered.frame, &view_at(&robot, &robot.joint_positions())).unwrap();
+    let view = estimator.object_view(&rendered.frame, &view_at(&robot, &robot.joint_positions())).unwrap().points;
     let world = robot.world();
     let distances: Vec<f64> =
         view.points().iter().map(|p| world.object().mesh().distance_to_point(&world.object_in_world(), p, false)).collect();
@@ -50,17 +50,24 @@ fn with_the_kinect_artefacts_on_the_filtered_object_segment_keeps_to_the_true_su
     assert!(artefacts.flying_pixel_probability > 0.0 && artefacts.multipath_gain > 0.0 && artefacts.temporal_jitter_m > 0.0);
     for stem in ["ycb_hammer", "paper_plug_box", "ycb_spatula", "paper_glue_bottle"] {
         let filtered = surface_counts(stem, |_| {});
-        let kept = surface_counts(stem, |p| p.depth_filter.flying_pixel_ratio = None);
-        eprintln!("{stem}: filtered {filtered:?}, without the flying-pixel filter {kept:?}");
-        // Measured: 0.7-3.2 % of the view more than 3 mm off (the hammer's most: the multipath
+        let clusters_only = surface_counts(stem, |p| p.depth_filter.flying_pixel_ratio = None);
+        let kept = surface_counts(stem, |p| {
+            p.depth_filter.flying_pixel_ratio = None;
+            p.clusters.min_points = 1;
+        });
+        eprintln!("{stem}: filtered {filtered:?}, the small clusters' removal alone {clusters_only:?}, neither {kept:?}");
+        // Measured: 0-2.0 % of the view more than 3 mm off (the hammer's most: the multipath
         // bias in the corners between its head, its handle and the finger, up to 10 mm, which no
-        // depth filter can see), 0.2-0.9 % more than 10 mm off (flying pixels whose neighbour
-        // across the edge had no reading to compare with).
+        // depth filter can see), and none more than 10 mm off: the flying pixels whose neighbour
+        // across the edge had no reading to compare with (0.2-0.9 % of the view) are specks the
+        // small clusters' removal drops.
         let share = |n: usize, of: &SurfaceCounts| n as f64 / of.points as f64;
-        assert!(share(filtered.beyond_3mm, &filtered) <= 0.035, "{stem}: {filtered:?}");
-        assert!(share(filtered.beyond_10mm, &filtered) <= 0.01, "{stem}: {filtered:?}");
-        // Without the filter's flying-pixel test 11-27 % of the view floats off the surface.
-        assert!(share(kept.beyond_3mm, &kept) >= 0.1, "{stem}: the artefacts are not in the frame: {kept:?}");
+        assert!(share(filtered.beyond_3mm, &filtered) <= 0.025, "{stem}: {filtered:?}");
+        assert!(share(filtered.beyond_10mm, &filtered) <= 0.002, "{stem}: {filtered:?}");
+        // The small clusters' removal alone leaves at most 0.1 % more than 10 mm off ...
+        assert!(share(clusters_only.beyond_10mm, &clusters_only) <= 0.002, "{stem}: {clusters_only:?}");
+        // ... and without either 11-17 % of the view floats more than 10 mm off the surface.
+        assert!(share(kept.beyond_10mm, &kept) >= 0.1, "{stem}: the artefacts are not in the frame: {kept:?}");
         // The URDF filter holds up: at most 0.5 % robot points (the bound).
         assert!(filtered.robot * 200 <= filtered.points, "{stem}: {filtered:?}");
     }

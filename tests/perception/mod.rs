@@ -2,6 +2,7 @@
 //! on views rendered by a small ray-casting pinhole camera ([`render`]).
 
 mod artefacts;
+mod camera_refinement;
 mod depth_io;
 mod fusion;
 mod grasp;

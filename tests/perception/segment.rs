@@ -46,6 +46,7 @@ fn segmentation_keeps_only_the_object() {
     let segmentation = Segmentation {
         table: Some(PlaneFit { up: Some(Vector3::z()), ..PlaneFit::default() }),
         crop: Some(CropRegion::Sphere { centre: Point3::new(0.0, 0.0, 0.1), radius_m: 0.15 }),
+        clusters: None,
     };
     let object = segment_object(&scene.cloud, &segmentation).expect("the object remains");
     let cube = |p: &Point3<f64>| p.x.abs() <= 0.0301 && p.y.abs() <= 0.0301 && (0.069..=0.1301).contains(&p.z);

@@ -33,7 +33,7 @@ fn segment_counts(stem: &str, told: impl Fn(&SimRobot) -> RobotView, config: imp
     config(&mut perception);
     let rendered = camera.render_lab(robot.world(), &robot.surfaces().unwrap(), 0, 0.0).unwrap();
     let estimator = GraspEstimator::new(perception, task.plane).unwrap();
-    let (view, _) = estimator.object_view(&rendered.frame, &told(&robot)).unwrap();
+    let view = estimator.object_view(&rendered.frame, &told(&robot)).unwrap().points;
     let labels = labels_of(view.points(), &camera, &rendered);
     let object_pixels = rendered.labels.iter().zip(&rendered.frame.depth).filter(|(l, d)| **l == SurfaceLabel::Object && **d != 0).count();
     SegmentCounts {
@@ -110,7 +110,7 @@ fn the_simulators_truth_counts_a_views_robot_points_as_its_pixel_labels_do() {
     // Every reading of the frame, unfiltered: its robot points are the robot pixels with a reading.
     let all = back_project(&frame, &frame.depth, None).unwrap().unwrap().transformed(&frame.camera_in_world);
     let labelled = rendered.labels.iter().zip(&frame.depth).filter(|(l, d)| l.is_robot() && **d != 0).count();
-    assert_eq!(truth.robot_points(all.points(), &frame), Some(labelled));
+    assert_eq!(truth.robot_points(all.points(), &frame, &frame.camera_in_world), Some(labelled));
     assert!(labelled > 5_000, "the robot is in view: {labelled} readings");
-    assert_eq!(truth.robot_points(&[], &frame), Some(0));
+    assert_eq!(truth.robot_points(&[], &frame, &frame.camera_in_world), Some(0));
 }

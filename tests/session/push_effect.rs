@@ -1,41 +1,36 @@
 //! A push that does not move the grasp is not repeated: its push point is avoided from then on.
 //!
-//! On this grasp of the YCB spatula (a rotation task drawn by `inhand eval`), the first view's
-//! model puts the handle's face at the rotation's push point where the mesh has another face:
-//! the pusher touches it, its orbit slides off, and the grasp does not turn. Planning again from
-//! the same estimate gives the same push, which the loop used to repeat until its push budget
-//! was spent.
+//! On this grasp of the paper's hammer (a translation-and-rotation task `inhand eval` drew, in
+//! the realistic lab), the first push of the plan, a rotation of 0.7 rad, meets the object 10 mm
+//! past its push point and turns the grasp by 54 mrad. Planning again from the same estimate
+//! gives the same push, which the loop used to repeat until its push budget was spent.
 
-use crate::support::{inhand, repo_path};
+use crate::support::inhand;
 
 #[test]
 fn a_push_that_did_not_turn_the_grasp_is_avoided_and_the_loop_reaches_its_goal() {
     let dir = tempfile::tempdir().unwrap();
-    let scenario = dir.path().join("ycb_spatula_rotation.toml");
-    let mesh = repo_path("data/ycb/033_spatula.stl");
+    let scenario = dir.path().join("paper_hammer_task2.toml");
     std::fs::write(
         &scenario,
-        format!(
-            r#"name = "ycb_spatula_rotation"
+        r#"name = "paper_hammer_task2_slip0"
 
 [goal]
-angle = 2.0104897990853283
-offset = [0.0, 0.0]
+angle = 3.015905197217964
+offset = [0.009228827121874561, -0.0574649095900148]
 
 [grasp]
-angle = 2.6157270400310546
+angle = 2.3158601853120198
 closing_axis = [0.0, 0.0, -1.0]
-contact = [0.08575461056309472, -0.15335036616303244, 0.008824295538396032]
+contact = [0.11003058644544815, -0.010694285777840174, 0.024999999999999967]
 
 [object]
-mesh = "{}"
+shape = "hammer"
 
 [sim]
-slip = 0.0
 rotation_slip = 0.0
+slip = 0.0
 "#,
-            mesh.display()
-        ),
     )
     .unwrap();
     let mcap = dir.path().join("session.mcap");
