@@ -1,8 +1,8 @@
 //! `inhand eval [--scenarios DIR] [--tasks N] [--seeds N] [--slips LIST] [--lab realistic|ideal]
 //! [--out DIR] [--jobs N] [--shard I/N] [--json]`: random reachable tasks on every object, closed
 //! loop against open loop; `inhand eval merge DIR... [--out DIR]`: the parts of a sharded
-//! evaluation combined; `inhand eval compare BASE OTHER [--json]`: two evaluations of the same
-//! tasks compared run by run.
+//! evaluation combined; `inhand eval compare BASE OTHER [BASE OTHER ...] [--json]`: two
+//! evaluations of the same tasks compared run by run (more pairs of folders pooled).
 
 use crate::eval::{
     merge, prepare, run_all, write_reports, EvalConfig, EvalHeader, Mode, Prepared, RunRecord, Shard, ShardManifest, Summary,
@@ -10,7 +10,7 @@ use crate::eval::{
 };
 use crate::{Error, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
@@ -79,10 +79,10 @@ enum EvalCommand {
 /// Arguments of `inhand eval compare`.
 #[derive(Debug, clap::Args)]
 struct CompareArgs {
-    /// The base evaluation's output folder (its `runs.json`).
-    base: PathBuf,
-    /// The other evaluation's output folder.
-    other: PathBuf,
+    /// The base evaluation's output folder (its `runs.json`) and the other evaluation's; more
+    /// pairs of folders (other task draws) pool their runs into one comparison.
+    #[arg(required = true, num_args = 2.., value_names = ["BASE", "OTHER"])]
+    folders: Vec<PathBuf>,
     /// Print the comparison as one JSON object.
     #[arg(long)]
     json: bool,
@@ -216,11 +216,18 @@ fn run_merge(args: &MergeArgs) -> Result<i32> {
 }
 
 fn run_compare(args: &CompareArgs) -> Result<i32> {
-    let comparison = crate::eval::compare(&args.base, &args.other)?;
+    if args.folders.len() % 2 != 0 {
+        return Err(Error::InvalidConfig(format!(
+            "eval compare takes folders in pairs (BASE OTHER ...), got {}",
+            args.folders.len()
+        )));
+    }
+    let folders: Vec<(&Path, &Path)> = args.folders.chunks(2).map(|pair| (pair[0].as_path(), pair[1].as_path())).collect();
+    let comparison = crate::eval::compare(&folders)?;
     if args.json {
         super::print_json(&crate::eval::comparison_json(&comparison));
     } else {
-        super::write_stdout(&crate::eval::comparison_markdown(&args.base, &args.other, &comparison));
+        super::write_stdout(&crate::eval::comparison_markdown(&folders, &comparison));
     }
     Ok(0)
 }

@@ -1,8 +1,10 @@
-//! `inhand eval compare BASE OTHER`: two evaluations of the same tasks and seeds (the second run
-//! with `--tasks-from` the first's folder) compared run by run. A change is judged by the
-//! paired difference of the success rates: pairs that agree carry no information, so the
-//! interval comes from the discordant pairs (the paired-proportions interval of Newcombe 1998,
-//! Wald form), far narrower than two independent rates' would be.
+//! `inhand eval compare BASE OTHER [BASE OTHER ...]`: two evaluations of the same tasks and seeds
+//! (the second run with `--tasks-from` the first's folder) compared run by run. A change is
+//! judged by the paired difference of the success rates: pairs that agree carry no information,
+//! so the interval comes from the discordant pairs (the paired-proportions interval of Newcombe
+//! 1998, Wald form), far narrower than two independent rates' would be. Several pairs of folders
+//! (evaluations of different task draws, `--task-seed`) pool their runs into one comparison,
+//! each run paired only within its own pair of folders.
 
 use super::Mode;
 use crate::{Error, Result};
@@ -61,32 +63,38 @@ pub struct Comparison {
     pub unpaired: usize,
 }
 
-/// Reads `base/runs.json` and `other/runs.json` and pairs their runs.
-pub fn compare(base: &Path, other: &Path) -> Result<Comparison> {
-    let (base_runs, other_runs) = (read_runs(base)?, read_runs(other)?);
-    let mut unpaired = base_runs.keys().filter(|k| !other_runs.contains_key(*k)).count();
-    unpaired += other_runs.keys().filter(|k| !base_runs.contains_key(*k)).count();
-    let modes = Mode::BOTH
+/// Reads `base/runs.json` and `other/runs.json` of each pair of folders and pairs their runs
+/// (a run only with its partner in the same pair of folders; the runs' names carry the other
+/// folder when there is more than one pair).
+pub fn compare(folders: &[(&Path, &Path)]) -> Result<Comparison> {
+    let mut modes: Vec<PairedModes> = Mode::BOTH
         .iter()
-        .map(|mode| {
-            let mut paired =
-                PairedModes { mode: mode.as_str(), pairs: 0, successes: (0, 0), discordant: (0, 0), lost: vec![], gained: vec![] };
-            for ((run_mode, key), &was) in base_runs.iter().filter(|((m, _), _)| m == mode.as_str()) {
+        .map(|mode| PairedModes { mode: mode.as_str(), pairs: 0, successes: (0, 0), discordant: (0, 0), lost: vec![], gained: vec![] })
+        .collect();
+    let mut unpaired = 0;
+    for (base, other) in folders {
+        let (base_runs, other_runs) = (read_runs(base)?, read_runs(other)?);
+        unpaired += base_runs.keys().filter(|k| !other_runs.contains_key(*k)).count();
+        unpaired += other_runs.keys().filter(|k| !base_runs.contains_key(*k)).count();
+        let prefix = if folders.len() > 1 { format!("{}: ", other.display()) } else { String::new() };
+        for paired in &mut modes {
+            for ((run_mode, key), &was) in base_runs.iter().filter(|((m, _), _)| m == paired.mode) {
                 let Some(&is) = other_runs.get(&(run_mode.clone(), key.clone())) else { continue };
                 paired.pairs += 1;
                 paired.successes.0 += usize::from(was);
                 paired.successes.1 += usize::from(is);
-                let name = format!("{} task {} slip {} seed {}", key.0, key.1, key.2, key.3);
+                let name = format!("{prefix}{} task {} slip {} seed {}", key.0, key.1, key.2, key.3);
                 match (was, is) {
                     (true, false) => paired.lost.push(name),
                     (false, true) => paired.gained.push(name),
                     _ => {}
                 }
             }
-            paired.discordant = (paired.lost.len(), paired.gained.len());
-            paired
-        })
-        .collect();
+        }
+    }
+    for paired in &mut modes {
+        paired.discordant = (paired.lost.len(), paired.gained.len());
+    }
     Ok(Comparison { modes, unpaired })
 }
 
@@ -111,9 +119,13 @@ fn read_runs(dir: &Path) -> Result<BTreeMap<(String, PairKey), bool>> {
     Ok(found)
 }
 
-/// The comparison as Markdown: a table per mode and the runs that changed.
-pub fn comparison_markdown(base: &Path, other: &Path, comparison: &Comparison) -> String {
-    let mut md = format!("# inhand eval compare\n\nBase `{}`, other `{}`.\n\n", base.display(), other.display());
+/// The comparison of `folders` as Markdown: a table per mode and the runs that changed.
+pub fn comparison_markdown(folders: &[(&Path, &Path)], comparison: &Comparison) -> String {
+    let mut md = String::from("# inhand eval compare\n\n");
+    for (base, other) in folders {
+        let _ = writeln!(md, "Base `{}`, other `{}`.", base.display(), other.display());
+    }
+    md.push('\n');
     md.push_str("| mode | pairs | base reached | other reached | difference | 95 % interval | lost | gained |\n|---|---|---|---|---|---|---|---|\n");
     let percent = |x: f64| format!("{:+.1} points", 100.0 * x);
     for m in &comparison.modes {
@@ -193,7 +205,7 @@ mod tests {
         other_runs.push(("closed_loop", 99, true));
         write_runs(&base, &base_runs);
         write_runs(&other, &other_runs);
-        let comparison = compare(&base, &other).unwrap();
+        let comparison = compare(&[(&base, &other)]).unwrap();
         let closed = &comparison.modes[0];
         assert_eq!((closed.mode, closed.pairs, closed.successes, closed.discordant), ("closed_loop", 13, (12, 11), (1, 0)));
         assert_eq!(closed.lost, ["box task 1 slip 0.15 seed 0"]);
@@ -203,15 +215,25 @@ mod tests {
         let open = &comparison.modes[1];
         assert_eq!((open.pairs, open.successes, open.gained.len()), (1, (0, 1), 1));
         assert_eq!(comparison.unpaired, 1);
-        let md = comparison_markdown(&base, &other, &comparison);
+        let md = comparison_markdown(&[(&base, &other)], &comparison);
         assert!(md.contains("| closed loop | 13 | 12 (92.3 %) | 11 (84.6 %) | -7.7 points |"), "{md}");
+        // A second pair of folders pools its runs: its task 1 is another task, paired only
+        // with its own partner, and its runs are named with their folder.
+        let (base2, other2) = (dir.path().join("c"), dir.path().join("d"));
+        write_runs(&base2, &[("closed_loop", 1, false)]);
+        write_runs(&other2, &[("closed_loop", 1, true)]);
+        let pooled = compare(&[(&base, &other), (&base2, &other2)]).unwrap();
+        let closed = &pooled.modes[0];
+        assert_eq!((closed.pairs, closed.successes, closed.discordant), (14, (12, 12), (1, 1)));
+        assert_eq!(closed.gained, [format!("{}: box task 1 slip 0.15 seed 0", other2.display())]);
+        assert!(closed.lost[0].starts_with(&format!("{}: ", other.display())), "{:?}", closed.lost);
     }
 
     #[test]
     fn a_runs_file_without_a_field_is_refused_with_the_run_named() {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("runs.json"), r#"{"runs": [{"object": "box", "task": 0, "slip": 0.1, "seed": 0, "mode": "closed_loop"}]}"#).unwrap();
-        let error = compare(dir.path(), dir.path()).unwrap_err().to_string();
+        let error = compare(&[(dir.path(), dir.path())]).unwrap_err().to_string();
         assert!(error.contains("run 0 has no `success`"), "{error}");
     }
 }

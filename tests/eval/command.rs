@@ -100,6 +100,11 @@ fn eval_of_a_folder_without_scenarios_is_a_one_line_error() {
     assert!(stderr.contains("no scenario files") && stderr.trim().lines().count() == 1, "{stderr}");
     let (code, _, stderr) = inhand(&["eval", "--scenarios", "scenarios", "--slips", "0,nan"]);
     assert_eq!(code, 1, "{stderr}");
+    // `compare` takes folders in pairs.
+    let folder = dir.path().to_str().unwrap();
+    let (code, stdout, stderr) = inhand(&["eval", "compare", folder, folder, folder]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stdout.is_empty() && stderr.contains("folders in pairs") && stderr.trim().lines().count() == 1, "{stderr}");
 }
 
 #[test]
