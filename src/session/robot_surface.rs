@@ -11,6 +11,12 @@ use nalgebra::{Point3, Vector3};
 /// Spacing of the samples on each part's mesh, metres.
 const SAMPLE_SPACING_M: f64 = 0.002;
 
+/// The index of the robot's surface: its dense fine grid spans the whole 0.8 m ball, so its cells
+/// are coarser than an object model's (4 mm cells would be 8 million, allocated per frame; the
+/// nearest neighbours, and so the fit, are the same).
+const TARGET: IcpTargetConfig =
+    IcpTargetConfig { fine_cell_m: 0.008, fine_voxel_m: 0.0, coarse_voxel_m: 0.005, normal_neighbours: 20, normal_radius_m: 0.01 };
+
 /// One part kind's surface samples in its link frame, and the sphere around them.
 #[derive(Debug, Clone)]
 struct PartSurface {
@@ -67,7 +73,7 @@ impl RobotSurfaceModel {
             return Ok(None);
         }
         let cloud = PointCloud::new(points, Some(normals))?;
-        IcpTarget::new(&cloud, &IcpTargetConfig::default()).map(Some)
+        IcpTarget::new(&cloud, &TARGET).map(Some)
     }
 }
 
