@@ -95,7 +95,7 @@ fn two_independent_ros2_readers_decode_every_message_to_the_values_the_session_u
     let dir = tempfile::tempdir().unwrap();
     let mcap = dir.path().join("session.mcap");
     let (scenario, text) = scenario_with("paper_hammer", "");
-    let run = SimulatedRun { scenario_toml: text, seed: 3, open_loop: false, max_pushes: 3, interrupted: None };
+    let run = SimulatedRun { scenario_toml: text, seed: 2, open_loop: false, max_pushes: 3, interrupted: None };
     let mut tee = Tee {
         mcap: McapRecorder::create(&mcap).unwrap(),
         info: None,
