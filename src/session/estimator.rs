@@ -6,11 +6,10 @@ use super::overlap_gate::{overlap_gate, seen_overlap};
 use super::hypotheses::{is_tight_fit, most_plausible};
 use super::object_view::{object_view, ObjectView};
 use super::perception_config::PerceptionConfig;
-use super::robot_bodies::RobotFilterModel;
+use super::robot_bodies::{RobotFilterModel, RobotView};
 use super::robot_surface::RobotSurfaceModel;
 use super::{PlanningModel, SessionConfig};
 use crate::cloud::PointCloud;
-use crate::control::PlacedPart;
 use crate::geometry::{PlanarGrasp, Pose, SlidingPlane};
 use crate::perception::{
     estimate_grasp, fit_to_free_space, planar_grasp, register, DepthFrame, DepthViewSpace, FusedModel, GraspEstimate, IcpConfig, IcpMotion, IcpResult, IcpStatus,
@@ -65,17 +64,6 @@ pub enum Observation {
     Unconfirmed(String),
     /// The object is no longer where the grasp holds it.
     Lost(String),
-}
-
-/// Where the robot is while the camera looks: the fingertip frame and the robot's own bodies.
-#[derive(Debug, Clone)]
-pub struct RobotView {
-    /// The grasping fingertip frame F in the world (forward kinematics).
-    pub fingertip_in_world: Pose,
-    /// The grippers' boxes: the volume the view cannot see into.
-    pub bodies: Vec<RobotBody>,
-    /// Every robot part at the frame's joint state, for the URDF filter.
-    pub parts: Vec<PlacedPart>,
 }
 
 /// The fused object model and the grasp estimates made against it.

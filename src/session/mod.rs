@@ -51,13 +51,13 @@ mod task;
 
 pub use decide::{loop_planner, plans_from};
 pub(crate) use decide::{MISSED_CONTACTS, UNREACHABLE_PUSHES};
-pub use estimator::{Estimate, GraspEstimator, Observation, RobotView};
+pub use estimator::{Estimate, GraspEstimator, Observation};
 pub use object_view::ObjectView;
 pub use perception_config::{PerceptionConfig, PlanOn};
 pub use motion_gate::MotionGate;
 pub use replay::{replay, ReplayReport, ReplayedStep};
 pub use reach::{ArmReach, AVOID_RADIUS};
-pub use robot_bodies::{gripper_bodies, RobotFilterModel};
+pub use robot_bodies::{gripper_bodies, RobotFilterModel, RobotView};
 pub use robot_surface::RobotSurfaceModel;
 pub use run::{run_session, SessionParts};
 pub use simulated::{run_simulated, simulated_lab, SimArms, SimCamera, SimTruth, SimulatedRun};

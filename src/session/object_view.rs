@@ -3,7 +3,7 @@
 //! pose refined on the robot's readings near the grasp, back-projection, the table's removal, a
 //! crop around the grasp, the small clusters' removal, and normals on what is left.
 
-use super::estimator::RobotView;
+use super::robot_bodies::RobotView;
 use super::perception_config::PerceptionConfig;
 use super::robot_bodies::RobotFilterModel;
 use super::robot_surface::RobotSurfaceModel;

@@ -3,7 +3,6 @@
 //! does in the paper's section V), and each gripper's base and fingers as boxes bounding the
 //! URDF's coarse collision meshes, the volume a view cannot see into.
 
-use super::estimator::RobotView;
 use super::decide;
 use crate::control::{Arm, DualArmModel, JointVector, PartKind, PlacedPart, RobotConfig};
 use crate::geometry::Pose;
@@ -84,6 +83,17 @@ fn hull_tolerance_m(kind: PartKind) -> f64 {
         PartKind::Finger => 0.0002,
         PartKind::Body | PartKind::Link(_) | PartKind::GripperBase => 0.002,
     }
+}
+
+/// Where the robot is while the camera looks: the fingertip frame and the robot's own bodies.
+#[derive(Debug, Clone)]
+pub struct RobotView {
+    /// The grasping fingertip frame F in the world (forward kinematics).
+    pub fingertip_in_world: Pose,
+    /// The grippers' boxes: the volume the view cannot see into.
+    pub bodies: Vec<RobotBody>,
+    /// Every robot part at the frame's joint state, for the URDF filter.
+    pub parts: Vec<PlacedPart>,
 }
 
 /// What perception needs of the robot for a frame at `joints` (base frame): the grasping

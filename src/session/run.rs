@@ -2,7 +2,8 @@
 //! register and fuse → estimate the grasp → stop if reached → re-plan from the estimate → execute
 //! the first push → repeat. `open_loop` executes the first plan without feedback (section V).
 
-use super::estimator::{Estimate, GraspEstimator, Observation, RobotView};
+use super::estimator::{Estimate, GraspEstimator, Observation};
+use super::robot_bodies::RobotView;
 use super::robot_bodies::robot_view;
 use super::source::{DepthSource, GroundTruth};
 use super::decide;
