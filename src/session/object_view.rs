@@ -3,9 +3,8 @@
 //! pose refined on the robot's readings near the grasp, back-projection, the table's removal, a
 //! crop around the grasp, the small clusters' removal, and normals on what is left.
 
-use super::robot_bodies::RobotView;
 use super::perception_config::PerceptionConfig;
-use super::robot_bodies::RobotFilterModel;
+use super::robot_bodies::{RobotFilterModel, RobotView};
 use super::robot_surface::RobotSurfaceModel;
 use crate::cloud::PointCloud;
 use crate::geometry::Pose;
