@@ -101,7 +101,7 @@ impl GraspEstimator {
             return Err(Error::InvalidConfig(format!("[perception] robot_depth_tolerance_m must be ≥ 0 m, got {tolerance}")));
         }
         let robot_filter = Arc::new(RobotFilterModel::yumi(config.robot_margin_m)?);
-        let robot_surface = Arc::new(RobotSurfaceModel::yumi()?);
+        let robot_surface = RobotSurfaceModel::yumi()?;
         Ok(Self {
             config,
             plane,

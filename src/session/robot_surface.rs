@@ -5,8 +5,9 @@
 use crate::cloud::{MeshSampling, PointCloud, sample_surface};
 use crate::control::{PartKind, PlacedPart};
 use crate::perception::{IcpTarget, IcpTargetConfig};
-use crate::Result;
+use crate::{Error, Result};
 use nalgebra::{Point3, Vector3};
+use std::sync::{Arc, OnceLock};
 
 /// Spacing of the samples on each part's mesh, metres.
 const SAMPLE_SPACING_M: f64 = 0.002;
@@ -35,8 +36,17 @@ pub struct RobotSurfaceModel {
 
 impl RobotSurfaceModel {
     /// The YuMi's meshes (`data/yumi/meshes/`) sampled every 2 mm, each sample with its
-    /// triangle's outward normal.
-    pub fn yumi() -> Result<Self> {
+    /// triangle's outward normal; sampled once per process (the sampling is seeded, so every
+    /// estimator would sample the same points) and shared.
+    pub fn yumi() -> Result<Arc<Self>> {
+        static MODEL: OnceLock<std::result::Result<Arc<RobotSurfaceModel>, String>> = OnceLock::new();
+        MODEL
+            .get_or_init(|| Self::sample_yumi().map(Arc::new).map_err(|e| e.to_string()))
+            .clone()
+            .map_err(Error::InvalidConfig)
+    }
+
+    fn sample_yumi() -> Result<Self> {
         let parts = PartKind::ALL
             .iter()
             .map(|kind| {
@@ -94,5 +104,10 @@ mod tests {
         assert!(near.len() > 1000 && wider.len() > near.len(), "{} {}", near.len(), wider.len());
         let far = centre + Vector3::new(5.0, 0.0, 0.0);
         assert!(model.near(&parts, &far, 0.1).unwrap().is_none());
+    }
+
+    #[test]
+    fn the_yumi_surface_is_sampled_once_and_shared() {
+        assert!(Arc::ptr_eq(&RobotSurfaceModel::yumi().unwrap(), &RobotSurfaceModel::yumi().unwrap()));
     }
 }
