@@ -51,15 +51,20 @@ impl FailureCause {
     /// Why `run` failed; `None` for a success.
     pub fn of(run: &RunRecord) -> Option<Self> {
         let Ok(outcome) = &run.outcome else { return Some(FailureCause::Error) };
-        if outcome.success {
+        Self::of_outcome(outcome.success, outcome.verdict, outcome.pushes_executed, run.why.as_deref().unwrap_or(""))
+    }
+
+    /// Why a run that ended with `verdict` after `pushes_executed` pushes, its last decision
+    /// `why`, failed (`runs.json` has these fields); `None` for a success.
+    pub fn of_outcome(success: bool, verdict: Verdict, pushes_executed: usize, why: &str) -> Option<Self> {
+        if success {
             return None;
         }
-        let why = run.why.as_deref().unwrap_or("");
-        Some(match outcome.verdict {
+        Some(match verdict {
             Verdict::Reached => FailureCause::FalseReached,
             Verdict::NoPlan if why.starts_with(UNREACHABLE_PUSHES) => FailureCause::UnreachablePush,
             Verdict::NoPlan if why.starts_with(MISSED_CONTACTS) => FailureCause::MissedContact,
-            Verdict::NoPlan if outcome.pushes_executed == 0 => FailureCause::NoPlanAtStart,
+            Verdict::NoPlan if pushes_executed == 0 => FailureCause::NoPlanAtStart,
             Verdict::NoPlan => FailureCause::NoPlanPartWay,
             Verdict::PerceptionFailed => FailureCause::Registration,
             Verdict::ObjectLost => FailureCause::ObjectLost,

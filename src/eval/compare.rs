@@ -6,7 +6,8 @@
 //! (evaluations of different task draws, `--task-seed`) pool their runs into one comparison,
 //! each run paired only within its own pair of folders.
 
-use super::Mode;
+use super::{FailureCause, Mode};
+use crate::record::Verdict;
 use crate::{Error, Result};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -15,6 +16,18 @@ use std::path::Path;
 
 /// Identifies a run in both evaluations: object, task, slip (as written), seed.
 type PairKey = (String, u64, String, u64);
+
+/// How a run ended, as `runs.json` says: reached the goal, or failed for a cause.
+type RunEnd = Option<FailureCause>;
+
+/// A run reached in one evaluation only, and why it failed in the other.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChangedRun {
+    /// `object task T slip S seed N` (with the other folder first, when several are pooled).
+    pub run: String,
+    /// The failure in the evaluation that did not reach it.
+    pub failure: FailureCause,
+}
 
 /// The paired comparison of one mode's runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,10 +40,10 @@ pub struct PairedModes {
     pub successes: (usize, usize),
     /// Pairs reached only in the base, and only in the other.
     pub discordant: (usize, usize),
-    /// The runs of each discordant kind, as `object task T slip S seed N`.
-    pub lost: Vec<String>,
-    /// See `lost`: reached only in the other evaluation.
-    pub gained: Vec<String>,
+    /// The runs reached only in the base, with the other's failure.
+    pub lost: Vec<ChangedRun>,
+    /// The runs reached only in the other, with the base's failure.
+    pub gained: Vec<ChangedRun>,
 }
 
 impl PairedModes {
@@ -51,6 +64,16 @@ impl PairedModes {
         let (b, c) = (self.discordant.0 as f64, self.discordant.1 as f64);
         let spread = 1.96 * ((b + c) - (c - b).powi(2) / n).max(0.0).sqrt() / n;
         (self.difference() - spread, self.difference() + spread)
+    }
+
+    /// How many of `changed` ([`Self::lost`] or [`Self::gained`]) failed for each cause, in
+    /// [`FailureCause`] order.
+    pub fn by_cause(changed: &[ChangedRun]) -> BTreeMap<FailureCause, usize> {
+        let mut counts = BTreeMap::new();
+        for run in changed {
+            *counts.entry(run.failure).or_default() += 1;
+        }
+        counts
     }
 }
 
@@ -81,12 +104,12 @@ pub fn compare(folders: &[(&Path, &Path)]) -> Result<Comparison> {
             for ((run_mode, key), &was) in base_runs.iter().filter(|((m, _), _)| m == paired.mode) {
                 let Some(&is) = other_runs.get(&(run_mode.clone(), key.clone())) else { continue };
                 paired.pairs += 1;
-                paired.successes.0 += usize::from(was);
-                paired.successes.1 += usize::from(is);
-                let name = format!("{prefix}{} task {} slip {} seed {}", key.0, key.1, key.2, key.3);
+                paired.successes.0 += usize::from(was.is_none());
+                paired.successes.1 += usize::from(is.is_none());
+                let run = format!("{prefix}{} task {} slip {} seed {}", key.0, key.1, key.2, key.3);
                 match (was, is) {
-                    (true, false) => paired.lost.push(name),
-                    (false, true) => paired.gained.push(name),
+                    (None, Some(failure)) => paired.lost.push(ChangedRun { run, failure }),
+                    (Some(failure), None) => paired.gained.push(ChangedRun { run, failure }),
                     _ => {}
                 }
             }
@@ -98,8 +121,8 @@ pub fn compare(folders: &[(&Path, &Path)]) -> Result<Comparison> {
     Ok(Comparison { modes, unpaired })
 }
 
-/// `dir/runs.json` as (mode, run) → success.
-fn read_runs(dir: &Path) -> Result<BTreeMap<(String, PairKey), bool>> {
+/// `dir/runs.json` as (mode, run) → how it ended.
+fn read_runs(dir: &Path) -> Result<BTreeMap<(String, PairKey), RunEnd>> {
     let path = dir.join("runs.json");
     let text = crate::files::read_text(&path, crate::files::MAX_REPORT_BYTES, "an evaluation's runs")?;
     let json: Value = serde_json::from_str(&text).map_err(|e| Error::file(&path, format!("not JSON: {e}")))?;
@@ -111,8 +134,16 @@ fn read_runs(dir: &Path) -> Result<BTreeMap<(String, PairKey), bool>> {
         let count_of = |name: &str| field(name).and_then(|v| v.as_u64().ok_or_else(|| Error::file(&path, format!("run {index}: `{name}` is not a count"))));
         let slip = field("slip")?.as_f64().ok_or_else(|| Error::file(&path, format!("run {index}: `slip` is not a number")))?;
         let success = field("success")?.as_bool().ok_or_else(|| Error::file(&path, format!("run {index}: `success` is not true or false")))?;
+        // A run that could not be made says `"verdict": "error"`.
+        let end = match Verdict::parse(&text_of("verdict")?) {
+            Some(verdict) => {
+                let pushes = if success { 0 } else { count_of("pushes_executed")? as usize };
+                FailureCause::of_outcome(success, verdict, pushes, run["why"].as_str().unwrap_or(""))
+            }
+            None => (!success).then_some(FailureCause::Error),
+        };
         let key = (text_of("mode")?, (text_of("object")?, count_of("task")?, slip.to_string(), count_of("seed")?));
-        if found.insert(key, success).is_some() {
+        if found.insert(key, end).is_some() {
             return Err(Error::file(&path, format!("run {index} repeats an earlier run's object, task, slip, seed and mode")));
         }
     }
@@ -149,13 +180,20 @@ pub fn comparison_markdown(folders: &[(&Path, &Path)], comparison: &Comparison) 
         let _ = writeln!(md, "\n{} run(s) have no partner in the other evaluation (not the same tasks, slips or seeds).", comparison.unpaired);
     }
     for m in &comparison.modes {
-        for (what, runs) in [("Lost", &m.lost), ("Gained", &m.gained)] {
+        for (what, other, runs) in [("Lost", "the other", &m.lost), ("Gained", "the base", &m.gained)] {
             if !runs.is_empty() {
-                let _ = writeln!(md, "\n{what} ({}): {}.", label(m.mode), runs.join("; "));
+                let causes: Vec<String> = causes_of(runs).iter().map(|(cause, n)| format!("{cause} {n}")).collect();
+                let names: Vec<String> = runs.iter().map(|r| format!("{} ({})", r.run, r.failure.as_str())).collect();
+                let _ = writeln!(md, "\n{what} ({}), by how {other} failed: {}. The runs: {}.", label(m.mode), causes.join(", "), names.join("; "));
             }
         }
     }
     md
+}
+
+/// [`PairedModes::by_cause`] with the causes' names.
+fn causes_of(runs: &[ChangedRun]) -> Vec<(&'static str, usize)> {
+    PairedModes::by_cause(runs).into_iter().map(|(cause, n)| (cause.as_str(), n)).collect()
 }
 
 /// A mode's name in tables.
@@ -170,9 +208,12 @@ pub fn comparison_json(comparison: &Comparison) -> Value {
         .iter()
         .map(|m| {
             let (low, high) = m.interval_95();
+            let names = |runs: &[ChangedRun]| runs.iter().map(|r| r.run.clone()).collect::<Vec<_>>();
+            let tally = |runs: &[ChangedRun]| causes_of(runs).into_iter().map(|(c, n)| (c.to_string(), json!(n))).collect::<serde_json::Map<_, _>>();
             let value = json!({
                 "pairs": m.pairs, "base_successes": m.successes.0, "other_successes": m.successes.1,
-                "difference": m.difference(), "interval_95": [low, high], "lost": m.lost, "gained": m.gained,
+                "difference": m.difference(), "interval_95": [low, high], "lost": names(&m.lost), "gained": names(&m.gained),
+                "lost_causes": tally(&m.lost), "gained_causes": tally(&m.gained),
             });
             (m.mode.to_string(), value)
         })
@@ -184,10 +225,14 @@ pub fn comparison_json(comparison: &Comparison) -> Value {
 mod tests {
     use super::*;
 
+    /// Runs that reached, or failed with `max_pushes` after 10 pushes.
     fn write_runs(dir: &Path, runs: &[(&str, u64, bool)]) {
         let runs: Vec<Value> = runs
             .iter()
-            .map(|(mode, task, success)| json!({ "object": "box", "task": task, "slip": 0.15, "seed": 0, "mode": mode, "success": success }))
+            .map(|(mode, task, success)| {
+                let verdict = if *success { "reached" } else { "max_pushes" };
+                json!({ "object": "box", "task": task, "slip": 0.15, "seed": 0, "mode": mode, "success": success, "verdict": verdict, "pushes_executed": 10 })
+            })
             .collect();
         std::fs::create_dir_all(dir).unwrap();
         std::fs::write(dir.join("runs.json"), json!({ "schema_version": 1, "runs": runs }).to_string()).unwrap();
@@ -208,7 +253,7 @@ mod tests {
         let comparison = compare(&[(&base, &other)]).unwrap();
         let closed = &comparison.modes[0];
         assert_eq!((closed.mode, closed.pairs, closed.successes, closed.discordant), ("closed_loop", 13, (12, 11), (1, 0)));
-        assert_eq!(closed.lost, ["box task 1 slip 0.15 seed 0"]);
+        assert_eq!(closed.lost, [ChangedRun { run: "box task 1 slip 0.15 seed 0".into(), failure: FailureCause::PushBudget }]);
         assert!((closed.difference() + 1.0 / 13.0).abs() < 1e-12);
         let (low, high) = closed.interval_95();
         assert!(low < closed.difference() && closed.difference() < high && high < 0.1, "{low} .. {high}");
@@ -217,6 +262,7 @@ mod tests {
         assert_eq!(comparison.unpaired, 1);
         let md = comparison_markdown(&[(&base, &other)], &comparison);
         assert!(md.contains("| closed loop | 13 | 12 (92.3 %) | 11 (84.6 %) | -7.7 points |"), "{md}");
+        assert!(md.contains("Lost (closed loop), by how the other failed: push_budget 1. The runs: box task 1 slip 0.15 seed 0 (push_budget)."), "{md}");
         // A second pair of folders pools its runs: its task 1 is another task, paired only
         // with its own partner, and its runs are named with their folder.
         let (base2, other2) = (dir.path().join("c"), dir.path().join("d"));
@@ -225,8 +271,38 @@ mod tests {
         let pooled = compare(&[(&base, &other), (&base2, &other2)]).unwrap();
         let closed = &pooled.modes[0];
         assert_eq!((closed.pairs, closed.successes, closed.discordant), (14, (12, 12), (1, 1)));
-        assert_eq!(closed.gained, [format!("{}: box task 1 slip 0.15 seed 0", other2.display())]);
-        assert!(closed.lost[0].starts_with(&format!("{}: ", other.display())), "{:?}", closed.lost);
+        assert_eq!(closed.gained[0].run, format!("{}: box task 1 slip 0.15 seed 0", other2.display()));
+        assert!(closed.lost[0].run.starts_with(&format!("{}: ", other.display())), "{:?}", closed.lost);
+    }
+
+    #[test]
+    fn each_changed_run_says_how_the_evaluation_that_missed_it_failed() {
+        let dir = tempfile::tempdir().unwrap();
+        let (base, other) = (dir.path().join("a"), dir.path().join("b"));
+        let run = |task: u64, verdict: &str, pushes: u64, why: &str| {
+            json!({ "object": "box", "task": task, "slip": 0.0, "seed": 0, "mode": "closed_loop", "success": verdict == "reached" && why.is_empty(),
+                    "verdict": verdict, "pushes_executed": pushes, "why": why })
+        };
+        let write = |dir: &Path, runs: Vec<Value>| {
+            std::fs::create_dir_all(dir).unwrap();
+            std::fs::write(dir.join("runs.json"), json!({ "runs": runs }).to_string()).unwrap();
+        };
+        // Base: all reached but task 3, which no plan reached before a push. Other: task 0 said
+        // reached where the truth was not (a false reached), task 1 no plan part-way, task 2 an
+        // error; task 3 reached.
+        write(&base, (0..3).map(|t| run(t, "reached", 2, "")).chain([run(3, "no_plan", 0, "no_plan: greedy search")]).collect());
+        let false_reached = json!({ "object": "box", "task": 0, "slip": 0.0, "seed": 0, "mode": "closed_loop", "success": false, "verdict": "reached", "pushes_executed": 3 });
+        let error = json!({ "object": "box", "task": 2, "slip": 0.0, "seed": 0, "mode": "closed_loop", "success": false, "verdict": "error", "error": "bad mesh" });
+        write(&other, vec![false_reached, run(1, "no_plan", 4, "no_plan: graph search exhausted"), error, run(3, "reached", 1, "")]);
+        let comparison = compare(&[(&base, &other)]).unwrap();
+        let closed = &comparison.modes[0];
+        let lost: Vec<FailureCause> = closed.lost.iter().map(|r| r.failure).collect();
+        assert_eq!(lost, [FailureCause::FalseReached, FailureCause::NoPlanPartWay, FailureCause::Error]);
+        assert_eq!(closed.gained.iter().map(|r| r.failure).collect::<Vec<_>>(), [FailureCause::NoPlanAtStart]);
+        let json = comparison_json(&comparison);
+        assert_eq!(json["modes"]["closed_loop"]["lost_causes"], json!({ "false_reached": 1, "no_plan_part_way": 1, "error": 1 }));
+        assert_eq!(json["modes"]["closed_loop"]["gained_causes"], json!({ "no_plan_at_start": 1 }));
+        assert_eq!(json["modes"]["closed_loop"]["lost"][0], "box task 0 slip 0 seed 0");
     }
 
     #[test]
