@@ -44,6 +44,19 @@ pub struct PairedModes {
     pub lost: Vec<ChangedRun>,
     /// The runs reached only in the other, with the base's failure.
     pub gained: Vec<ChangedRun>,
+    /// The same counts per object.
+    pub by_object: BTreeMap<String, ObjectPairs>,
+}
+
+/// One object's pairs of a mode.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct ObjectPairs {
+    /// Runs of the object present in both evaluations.
+    pub pairs: usize,
+    /// Successes in the base and in the other evaluation.
+    pub successes: (usize, usize),
+    /// Pairs reached only in the base, and only in the other.
+    pub discordant: (usize, usize),
 }
 
 impl PairedModes {
@@ -92,7 +105,15 @@ pub struct Comparison {
 pub fn compare(folders: &[(&Path, &Path)]) -> Result<Comparison> {
     let mut modes: Vec<PairedModes> = Mode::BOTH
         .iter()
-        .map(|mode| PairedModes { mode: mode.as_str(), pairs: 0, successes: (0, 0), discordant: (0, 0), lost: vec![], gained: vec![] })
+        .map(|mode| PairedModes {
+            mode: mode.as_str(),
+            pairs: 0,
+            successes: (0, 0),
+            discordant: (0, 0),
+            lost: vec![],
+            gained: vec![],
+            by_object: BTreeMap::new(),
+        })
         .collect();
     let mut unpaired = 0;
     for (base, other) in folders {
@@ -106,6 +127,12 @@ pub fn compare(folders: &[(&Path, &Path)]) -> Result<Comparison> {
                 paired.pairs += 1;
                 paired.successes.0 += usize::from(was.is_none());
                 paired.successes.1 += usize::from(is.is_none());
+                let object = paired.by_object.entry(key.0.clone()).or_default();
+                object.pairs += 1;
+                object.successes.0 += usize::from(was.is_none());
+                object.successes.1 += usize::from(is.is_none());
+                object.discordant.0 += usize::from(was.is_none() && is.is_some());
+                object.discordant.1 += usize::from(was.is_some() && is.is_none());
                 let run = format!("{prefix}{} task {} slip {} seed {}", key.0, key.1, key.2, key.3);
                 match (was, is) {
                     (None, Some(failure)) => paired.lost.push(ChangedRun { run, failure }),
@@ -176,6 +203,12 @@ pub fn comparison_markdown(folders: &[(&Path, &Path)], comparison: &Comparison) 
             m.discordant.1
         );
     }
+    for m in comparison.modes.iter().filter(|m| m.by_object.len() > 1) {
+        let _ = writeln!(md, "\n| {} by object | pairs | base reached | other reached | lost | gained |\n|---|---|---|---|---|---|", label(m.mode));
+        for (object, o) in &m.by_object {
+            let _ = writeln!(md, "| {object} | {} | {} | {} | {} | {} |", o.pairs, o.successes.0, o.successes.1, o.discordant.0, o.discordant.1);
+        }
+    }
     if comparison.unpaired > 0 {
         let _ = writeln!(md, "\n{} run(s) have no partner in the other evaluation (not the same tasks, slips or seeds).", comparison.unpaired);
     }
@@ -210,10 +243,18 @@ pub fn comparison_json(comparison: &Comparison) -> Value {
             let (low, high) = m.interval_95();
             let names = |runs: &[ChangedRun]| runs.iter().map(|r| r.run.clone()).collect::<Vec<_>>();
             let tally = |runs: &[ChangedRun]| causes_of(runs).into_iter().map(|(c, n)| (c.to_string(), json!(n))).collect::<serde_json::Map<_, _>>();
+            let objects: serde_json::Map<String, Value> = m
+                .by_object
+                .iter()
+                .map(|(object, o)| {
+                    let counts = json!({ "pairs": o.pairs, "base_successes": o.successes.0, "other_successes": o.successes.1, "lost": o.discordant.0, "gained": o.discordant.1 });
+                    (object.clone(), counts)
+                })
+                .collect();
             let value = json!({
                 "pairs": m.pairs, "base_successes": m.successes.0, "other_successes": m.successes.1,
                 "difference": m.difference(), "interval_95": [low, high], "lost": names(&m.lost), "gained": names(&m.gained),
-                "lost_causes": tally(&m.lost), "gained_causes": tally(&m.gained),
+                "lost_causes": tally(&m.lost), "gained_causes": tally(&m.gained), "objects": objects,
             });
             (m.mode.to_string(), value)
         })
@@ -303,6 +344,34 @@ mod tests {
         assert_eq!(json["modes"]["closed_loop"]["lost_causes"], json!({ "false_reached": 1, "no_plan_part_way": 1, "error": 1 }));
         assert_eq!(json["modes"]["closed_loop"]["gained_causes"], json!({ "no_plan_at_start": 1 }));
         assert_eq!(json["modes"]["closed_loop"]["lost"][0], "box task 0 slip 0 seed 0");
+        assert_eq!(
+            closed.by_object["box"],
+            ObjectPairs { pairs: 4, successes: (3, 1), discordant: (3, 1) },
+            "one object: every pair is the box's"
+        );
+    }
+
+    #[test]
+    fn pairs_are_counted_per_object_too() {
+        let dir = tempfile::tempdir().unwrap();
+        let (base, other) = (dir.path().join("a"), dir.path().join("b"));
+        let run = |object: &str, task: u64, success: bool| {
+            let verdict = if success { "reached" } else { "max_pushes" };
+            json!({ "object": object, "task": task, "slip": 0.0, "seed": 0, "mode": "closed_loop", "success": success, "verdict": verdict, "pushes_executed": 10 })
+        };
+        let write = |dir: &Path, runs: Vec<Value>| {
+            std::fs::create_dir_all(dir).unwrap();
+            std::fs::write(dir.join("runs.json"), json!({ "runs": runs }).to_string()).unwrap();
+        };
+        write(&base, vec![run("box", 0, true), run("box", 1, true), run("hammer", 0, false), run("hammer", 1, true)]);
+        write(&other, vec![run("box", 0, false), run("box", 1, false), run("hammer", 0, true), run("hammer", 1, true)]);
+        let comparison = compare(&[(&base, &other)]).unwrap();
+        let objects = &comparison.modes[0].by_object;
+        assert_eq!(objects["box"], ObjectPairs { pairs: 2, successes: (2, 0), discordant: (2, 0) });
+        assert_eq!(objects["hammer"], ObjectPairs { pairs: 2, successes: (1, 2), discordant: (0, 1) });
+        let md = comparison_markdown(&[(&base, &other)], &comparison);
+        assert!(md.contains("| closed loop by object | pairs |") && md.contains("| box | 2 | 2 | 0 | 2 | 0 |") && md.contains("| hammer | 2 | 1 | 2 | 0 | 1 |"), "{md}");
+        assert_eq!(comparison_json(&comparison)["modes"]["closed_loop"]["objects"]["hammer"]["gained"], 1);
     }
 
     #[test]
