@@ -59,6 +59,17 @@ pub struct ObjectPairs {
     pub discordant: (usize, usize),
 }
 
+impl ObjectPairs {
+    /// One more pair: whether the base and the other reached the goal.
+    fn add(&mut self, base: bool, other: bool) {
+        self.pairs += 1;
+        self.successes.0 += usize::from(base);
+        self.successes.1 += usize::from(other);
+        self.discordant.0 += usize::from(base && !other);
+        self.discordant.1 += usize::from(!base && other);
+    }
+}
+
 impl PairedModes {
     /// The other's success rate minus the base's, as a fraction.
     pub fn difference(&self) -> f64 {
@@ -77,16 +88,6 @@ impl PairedModes {
         let (b, c) = (self.discordant.0 as f64, self.discordant.1 as f64);
         let spread = 1.96 * ((b + c) - (c - b).powi(2) / n).max(0.0).sqrt() / n;
         (self.difference() - spread, self.difference() + spread)
-    }
-
-    /// How many of `changed` ([`Self::lost`] or [`Self::gained`]) failed for each cause, in
-    /// [`FailureCause`] order.
-    pub fn by_cause(changed: &[ChangedRun]) -> BTreeMap<FailureCause, usize> {
-        let mut counts = BTreeMap::new();
-        for run in changed {
-            *counts.entry(run.failure).or_default() += 1;
-        }
-        counts
     }
 }
 
@@ -124,15 +125,7 @@ pub fn compare(folders: &[(&Path, &Path)]) -> Result<Comparison> {
         for paired in &mut modes {
             for ((run_mode, key), &was) in base_runs.iter().filter(|((m, _), _)| m == paired.mode) {
                 let Some(&is) = other_runs.get(&(run_mode.clone(), key.clone())) else { continue };
-                paired.pairs += 1;
-                paired.successes.0 += usize::from(was.is_none());
-                paired.successes.1 += usize::from(is.is_none());
-                let object = paired.by_object.entry(key.0.clone()).or_default();
-                object.pairs += 1;
-                object.successes.0 += usize::from(was.is_none());
-                object.successes.1 += usize::from(is.is_none());
-                object.discordant.0 += usize::from(was.is_none() && is.is_some());
-                object.discordant.1 += usize::from(was.is_some() && is.is_none());
+                paired.by_object.entry(key.0.clone()).or_default().add(was.is_none(), is.is_none());
                 let run = format!("{prefix}{} task {} slip {} seed {}", key.0, key.1, key.2, key.3);
                 match (was, is) {
                     (None, Some(failure)) => paired.lost.push(ChangedRun { run, failure }),
@@ -142,7 +135,11 @@ pub fn compare(folders: &[(&Path, &Path)]) -> Result<Comparison> {
             }
         }
     }
+    // The mode's counts are its objects'.
     for paired in &mut modes {
+        let objects = paired.by_object.values();
+        paired.pairs = objects.clone().map(|o| o.pairs).sum();
+        paired.successes = (objects.clone().map(|o| o.successes.0).sum(), objects.map(|o| o.successes.1).sum());
         paired.discordant = (paired.lost.len(), paired.gained.len());
     }
     Ok(Comparison { modes, unpaired })
@@ -224,9 +221,13 @@ pub fn comparison_markdown(folders: &[(&Path, &Path)], comparison: &Comparison) 
     md
 }
 
-/// [`PairedModes::by_cause`] with the causes' names.
+/// How many of `runs` failed for each cause, in [`FailureCause`] order, by the causes' names.
 fn causes_of(runs: &[ChangedRun]) -> Vec<(&'static str, usize)> {
-    PairedModes::by_cause(runs).into_iter().map(|(cause, n)| (cause.as_str(), n)).collect()
+    let mut counts: BTreeMap<FailureCause, usize> = BTreeMap::new();
+    for run in runs {
+        *counts.entry(run.failure).or_default() += 1;
+    }
+    counts.into_iter().map(|(cause, n)| (cause.as_str(), n)).collect()
 }
 
 /// A mode's name in tables.

@@ -3,8 +3,7 @@
 //! the first push → repeat. `open_loop` executes the first plan without feedback (section V).
 
 use super::estimator::{Estimate, GraspEstimator, Observation};
-use super::robot_bodies::RobotView;
-use super::robot_bodies::robot_view;
+use super::robot_bodies::{robot_view, RobotView};
 use super::source::{DepthSource, GroundTruth};
 use super::decide;
 use super::outcome;
