@@ -3,7 +3,8 @@
 //! the grasp estimate c = <p, α> the planner starts from.
 
 use super::overlap_gate::{overlap_gate, seen_overlap};
-use super::hypotheses::{is_tight_fit, most_plausible};
+use super::refusal::refusal;
+use super::hypotheses::{is_tight_fit, least_surprising, most_plausible};
 use super::object_view::{object_view, ObjectView};
 use super::perception_config::PerceptionConfig;
 use super::robot_bodies::{RobotFilterModel, RobotView};
@@ -16,7 +17,6 @@ use crate::perception::{
     HiddenBodies, IcpTarget, RobotBody, relocalise, with_view_like_normals,
 };
 use crate::{Error, Result};
-use nalgebra::Vector3;
 use std::sync::Arc;
 
 /// One estimate of the grasp.
@@ -193,7 +193,9 @@ impl GraspEstimator {
     /// [`Self::register_views_to`]); later ones register to the model (the known one when
     /// there is one: it holds the surface a turn brings into view, which the fused views have
     /// not seen yet) starting from each of `guesses` (object poses in F) and keep the best
-    /// converged registration.
+    /// converged registration. A best fit far from any plausible motion gives way to a fit that
+    /// explains the view nearly as well nearer the planned motion ([`least_surprising`]); with
+    /// none, it is trusted only once a second look agrees ([`Observation::Unconfirmed`]).
     pub fn observe(
         &mut self,
         frame: &DepthFrame,
@@ -218,21 +220,26 @@ impl GraspEstimator {
         // of fits alike the one nearest the expected pose is chosen ([`most_plausible`]).
         let icp = &self.config.icp;
         let local = IcpConfig { coarse_stage: false, ..*icp };
-        let mut results = Vec::with_capacity(2 * guesses.len());
-        for guess in guesses {
-            let guess_target = (robot.fingertip_in_world * guess).inverse();
-            for config in [icp, &local] {
-                let result = overlap_gate(&self.config, &self.space, view_world, self.register_grasp(view_world, target, &guess_target, config)?);
-                tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, conditioning = result.conditioning, view = view_world.len(), coarse = config.coarse_stage, "registration from a guess");
-                results.push(result);
-            }
-        }
+        // A look that awaits confirmation registers from the estimate it awaits too: it then
+        // says whether the view still allows that estimate, not only where its own guesses fall.
+        let awaited = self.unconfirmed.as_ref().map(|u| u.object_in_fingertip);
         let expected_world = robot.fingertip_in_world * expected_object_in_fingertip;
         let (predicted, contact) = planar_grasp(expected_object_in_fingertip, &self.plane);
         let before = self.last_grasp.unwrap_or(predicted);
         let gate = self.config.motion_gate;
         let estimate_of = |r: &IcpResult| estimate_grasp(&r.target_from_source.inverse(), &robot.fingertip_in_world, &self.plane, r);
-        let plausible = |r: &IcpResult| gate.distance_squared(&estimate_of(r), &predicted, &before).is_some_and(|d2| d2 < gate.chi2);
+        let surprise = |r: &IcpResult| gate.distance_squared(&estimate_of(r), &predicted, &before);
+        let mut results = Vec::with_capacity(2 * (guesses.len() + 1));
+        for guess in guesses.iter().chain(awaited.as_ref()) {
+            let guess_target = (robot.fingertip_in_world * guess).inverse();
+            for config in [icp, &local] {
+                let result = overlap_gate(&self.config, &self.space, view_world, self.register_grasp(view_world, target, &guess_target, config)?);
+                let grasp = estimate_of(&result).grasp;
+                tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, conditioning = result.conditioning, view = view_world.len(), coarse = config.coarse_stage, contact = ?(grasp.contact.x, grasp.contact.y), angle = grasp.angle, surprise = ?surprise(&result), seen = ?seen_overlap(&self.space, view_world, &result), "registration from a guess");
+                results.push(result);
+            }
+        }
+        let plausible = |r: &IcpResult| surprise(r).is_some_and(|d2| d2 < gate.chi2);
         let mut chosen = most_plausible(&results, &expected_world);
         if !chosen.as_ref().is_some_and(plausible) {
             // Nothing near the expected poses explains the view plausibly: search the whole
@@ -248,20 +255,32 @@ impl GraspEstimator {
             for r in &found {
                 tracing::debug!(status = ?r.status, inlier_ratio = r.inlier_ratio, rmse = r.rmse, "plane search: a refined cell");
             }
-            let found: Vec<IcpResult> = found.into_iter().map(|r| overlap_gate(&self.config, &self.space, view_world, r)).collect();
-            let pool: Vec<IcpResult> = results.iter().chain(&found).copied().collect();
-            if pool.iter().all(|r| r.inliers == 0) {
+            results.extend(found.into_iter().map(|r| overlap_gate(&self.config, &self.space, view_world, r)));
+            if results.iter().all(|r| r.inliers == 0) {
                 return Ok(Observation::Lost(format!(
                     "none of the view's {} points lies on the object model at any pose the grasp can hold it in (the expected poses and a search of the sliding plane)",
                     view_world.len()
                 )));
             }
-            chosen = most_plausible(&pool, &expected_world);
+            chosen = most_plausible(&results, &expected_world);
         }
-        let Some(result) = chosen else {
-            let why = results.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no guess".into(), |r| self.refusal(r, view_world));
+        let Some(mut result) = chosen else {
+            let why = results.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no guess".into(), |r| refusal(&self.config, &self.space, &self.plane, r, view_world));
             return Ok(Observation::Failed(format!("registration not trusted ({why}), nor found by a search of the sliding plane")));
         };
+        if !plausible(&result) {
+            let seen = |r: &IcpResult| seen_overlap(&self.space, view_world, r);
+            if let Some(alternative) = least_surprising(&results, &result, seen, surprise)
+                && surprise(&alternative).is_some_and(|a| surprise(&result).is_none_or(|b| a < b))
+            {
+                let (best, kept) = (estimate_of(&result).grasp, estimate_of(&alternative).grasp);
+                tracing::info!(
+                    "the view fits tightest at ({:+.4}, {:+.4}) m, {:+.3} rad, far from the planned motion, and nearly as well at ({:+.4}, {:+.4}) m, {:+.3} rad, nearer it: the view cannot tell them apart, the motion can",
+                    best.contact.x, best.contact.y, best.angle, kept.contact.x, kept.contact.y, kept.angle
+                );
+                result = alternative;
+            }
+        }
         if !plausible(&result) {
             if let Some(unconfirmed) = self.await_confirmation(estimate_of(&result), &predicted) {
                 return Ok(unconfirmed);
@@ -294,7 +313,7 @@ impl GraspEstimator {
         pool.extend(relocalise(view_world, known, &stated_world.inverse(), plane, &self.config.icp, &self.config.relocalise)?);
         let pool: Vec<IcpResult> = pool.into_iter().map(|r| overlap_gate(&self.config, &self.space, view_world, r)).collect();
         let Some(result) = most_plausible(&pool, &stated_world) else {
-            let why = pool.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no attempt".into(), |r| self.refusal(r, view_world));
+            let why = pool.iter().max_by(|a, b| a.inlier_ratio.total_cmp(&b.inlier_ratio)).map_or("no attempt".into(), |r| refusal(&self.config, &self.space, &self.plane, r, view_world));
             return Ok(Observation::Failed(format!(
                 "the first view does not register to the known model ({why}), from the stated grasp nor by a search of the sliding plane"
             )));
@@ -315,38 +334,6 @@ impl GraspEstimator {
         );
         self.unconfirmed = Some(estimate);
         Some(Observation::Unconfirmed(why))
-    }
-
-    /// Why a registration of `view_world` is not trusted, in the sliding plane's terms.
-    fn refusal(&self, r: &IcpResult, view_world: &PointCloud) -> String {
-        let icp = &self.config.icp;
-        match r.status {
-            IcpStatus::Converged => "converged".into(),
-            IcpStatus::NotConverged => format!("NotConverged: still moving after {} iterations", r.iterations),
-            IcpStatus::InsufficientOverlap => {
-                let seen = seen_overlap(&self.space, view_world, r)
-                    .map_or(String::new(), |seen| format!(" ({seen:.2} of its points that land where earlier frames looked)"));
-                format!(
-                    "InsufficientOverlap: {} points, {:.2} of the view{seen}, matched the model; {} and {:.2} of the view needed, or {:.2} of those points",
-                    r.inliers, r.inlier_ratio, icp.min_inliers, self.config.min_view_overlap, self.config.min_seen_overlap
-                )
-            }
-            IcpStatus::Degenerate => {
-                let what = r.weakest_motion.map_or("a motion".to_string(), |m| {
-                    let turn = Vector3::new(m[0], m[1], m[2]).dot(&self.plane.normal()) * r.span_m;
-                    let (ex, ey) = self.plane.axes();
-                    let t = Vector3::new(m[3], m[4], m[5]);
-                    let slide = nalgebra::Vector2::new(t.dot(&ex), t.dot(&ey));
-                    if turn.abs() >= slide.norm() {
-                        "the turn about the closing axis".to_string()
-                    } else {
-                        let u = slide / slide.norm();
-                        format!("the slide along ({:+.2}, {:+.2}) in the sliding plane", u.x, u.y)
-                    }
-                });
-                format!("Degenerate: the view does not constrain {what} (conditioning {:.1e} < {:.1e})", r.conditioning, icp.min_conditioning)
-            }
-        }
     }
 
     /// Registers a view on the grasp's own freedoms (the slide and turn in the sliding plane);
@@ -465,30 +452,5 @@ pub(super) fn exact_registration(points: usize) -> IcpResult {
         centroid: nalgebra::Point3::origin(),
         covariance: Some(nalgebra::Matrix6::zeros()),
         weakest_motion: None,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::{Point3, Vector6};
-
-    #[test]
-    fn a_refused_registration_says_what_the_view_did_not_constrain() {
-        let plane = SlidingPlane::new(Point3::origin(), &Vector3::z()).expect("a plane");
-        let (ex, _) = plane.axes();
-        let estimator = GraspEstimator::new(PerceptionConfig::default(), plane).expect("a valid configuration");
-        let view = PointCloud::new(vec![Point3::origin()], None).expect("a cloud");
-        let mut result = exact_registration(400);
-        result.status = IcpStatus::Degenerate;
-        result.conditioning = 1e-5;
-        result.weakest_motion = Some(Vector6::new(0.0, 0.0, 0.0, ex.x, ex.y, ex.z));
-        let why = estimator.refusal(&result, &view);
-        assert!(why.contains("the slide along (+1.00, +0.00) in the sliding plane"), "{why}");
-        result.weakest_motion = Some(Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0));
-        assert!(estimator.refusal(&result, &view).contains("the turn about the closing axis"));
-        result.status = IcpStatus::InsufficientOverlap;
-        result.inlier_ratio = 0.2;
-        assert!(estimator.refusal(&result, &view).contains("0.20 of the view"), "{}", estimator.refusal(&result, &view));
     }
 }

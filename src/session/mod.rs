@@ -39,6 +39,7 @@ mod overlap_gate;
 mod perception_config;
 mod planning;
 mod push_effect;
+mod refusal;
 mod reach;
 mod recorded_arms;
 mod replay;

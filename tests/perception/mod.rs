@@ -11,4 +11,5 @@ mod lab;
 mod planar_icp;
 mod render;
 mod segment;
+mod symmetry;
 mod urdf_filter;
