@@ -5,7 +5,7 @@
 use super::overlap_gate::{overlap_gate, seen_overlap};
 use super::refusal::refusal;
 use super::hypotheses::{is_tight_fit, least_surprising, most_plausible};
-use super::object_view::{object_view, ObjectView};
+use super::object_view::{clear_of_the_grippers, object_view, ObjectView};
 use super::perception_config::PerceptionConfig;
 use super::robot_bodies::{RobotFilterModel, RobotView};
 use super::robot_surface::RobotSurfaceModel;
@@ -99,6 +99,10 @@ impl GraspEstimator {
         let tolerance = config.robot_depth_tolerance_m;
         if !(tolerance.is_finite() && tolerance >= 0.0) {
             return Err(Error::InvalidConfig(format!("[perception] robot_depth_tolerance_m must be ≥ 0 m, got {tolerance}")));
+        }
+        let clearance = config.finger_clearance_m;
+        if !(clearance.is_finite() && clearance >= 0.0) {
+            return Err(Error::InvalidConfig(format!("[perception] finger_clearance_m must be ≥ 0 m, got {clearance}")));
         }
         let robot_filter = Arc::new(RobotFilterModel::yumi(config.robot_margin_m)?);
         let robot_surface = RobotSurfaceModel::yumi()?;
@@ -210,7 +214,10 @@ impl GraspEstimator {
         let Some(fused) = &self.target else {
             return self.first_view((frame, view), robot, expected_object_in_fingertip);
         };
-        let view_world = &view.points;
+        let Some(cleared) = clear_of_the_grippers(&view.points, robot, self.config.finger_clearance_m) else {
+            return Ok(Observation::Failed(format!("every point of the view lies within {} m of a gripper", self.config.finger_clearance_m)));
+        };
+        let view_world = &cleared;
         let target = self.known_model.as_ref().unwrap_or(fused);
         // From each guess twice: coarse to fine, and the fine stage alone. After a turn part of
         // the view shows surface no frame has seen; the coarse stage pairs it with seen surface
@@ -274,7 +281,7 @@ impl GraspEstimator {
                 && surprise(&alternative).is_some_and(|a| surprise(&result).is_none_or(|b| a < b))
             {
                 let (best, kept) = (estimate_of(&result).grasp, estimate_of(&alternative).grasp);
-                tracing::info!(
+                tracing::debug!(
                     "the view fits tightest at ({:+.4}, {:+.4}) m, {:+.3} rad, far from the planned motion, and nearly as well at ({:+.4}, {:+.4}) m, {:+.3} rad, nearer it: the view cannot tell them apart, the motion can",
                     best.contact.x, best.contact.y, best.angle, kept.contact.x, kept.contact.y, kept.angle
                 );
@@ -306,7 +313,10 @@ impl GraspEstimator {
         let Some(known) = &self.known_model else {
             return self.fuse((frame, view), stated_world, robot, None);
         };
-        let view_world = &view.points;
+        let Some(cleared) = clear_of_the_grippers(&view.points, robot, self.config.finger_clearance_m) else {
+            return Ok(Observation::Failed(format!("every point of the first view lies within {} m of a gripper", self.config.finger_clearance_m)));
+        };
+        let view_world = &cleared;
         let (_, contact) = planar_grasp(stated_object_in_fingertip, &self.plane);
         let mut pool = vec![self.register_grasp(view_world, known, &stated_world.inverse(), &self.config.icp)?];
         let plane = (&self.plane.normal(), &contact);

@@ -72,6 +72,17 @@ pub(super) fn object_view(
     Ok(ObjectView { points: object.with_normals(normals)?, depth, camera_in_world, camera_fit })
 }
 
+/// The points of `view` a registration uses: those farther than `clearance` from every gripper
+/// body ([`PerceptionConfig::finger_clearance_m`]: where the object meets the fingers, a
+/// time-of-flight camera's depth bends); `None` when none is. The fused model keeps the whole
+/// view (the planner needs the surface next to the fingers).
+pub(super) fn clear_of_the_grippers(view: &PointCloud, robot: &RobotView, clearance: f64) -> Option<PointCloud> {
+    if clearance <= 0.0 {
+        return Some(view.clone());
+    }
+    view.filtered(|_, p| robot.bodies.iter().all(|b| b.shape.distance_to_point(&b.pose, p, true) > clearance))
+}
+
 /// The camera's pose refined on the frame's robot readings (what the URDF filter dropped from
 /// `depth`, leaving `without_robot`) near the grasping fingertip.
 fn fit_camera(

@@ -31,6 +31,13 @@ pub struct PerceptionConfig {
     pub camera_refinement: CameraRefinementConfig,
     /// Views are cropped to this radius around the grasping fingertip, metres.
     pub crop_radius_m: f64,
+    /// Registrations leave out the view's points nearer than this to a gripper's body, metres
+    /// (fusion keeps them): a time-of-flight camera's depth bends in the concave corners where
+    /// the object meets the fingers (multipath; Sarbolandi et al., CVIU 2015, section 5.6,
+    /// measure corner errors of about a centimetre), and those points stay with the hand while
+    /// the object turns, pulling each registration towards no motion. Default 0.012, chosen
+    /// (docs/evaluation.md).
+    pub finger_clearance_m: f64,
     /// The clusters of a view kept as the object (smaller ones are specks the table's removal
     /// left).
     #[serde(skip)]
@@ -113,6 +120,7 @@ impl Default for PerceptionConfig {
             refine_camera: true,
             camera_refinement: CameraRefinementConfig::default(),
             crop_radius_m: 0.3,
+            finger_clearance_m: 0.012,
             clusters: ClusterFilter::default(),
             // Elongated round objects (a bottle's body) are weakly conditioned along their axis,
             // their ends still fix it: accept a lower conditioning than the library's default,

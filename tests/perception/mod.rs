@@ -4,6 +4,7 @@
 mod artefacts;
 mod camera_refinement;
 mod depth_io;
+mod finger_clearance;
 mod fusion;
 mod grasp;
 mod icp;

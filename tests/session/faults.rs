@@ -88,8 +88,10 @@ fn an_object_that_leaves_the_grasp_is_reported_lost() {
 
 #[test]
 fn a_jump_far_from_the_planned_motion_is_fused_only_once_a_second_look_agrees() {
-    // Seed 0: the first push barely moves the plug box, then it slides 5 cm in the hand.
-    let (scenario, text) = scenario_with("paper_plug_box", "[faults]\njump_after_pushes = 1\njump_m = 0.05");
+    // Seed 0: the first push slides the grasp 2 cm along the finger, then the plug box slides
+    // 5 cm the other way in the hand (a jump along the push would look like a push that
+    // overshot).
+    let (scenario, text) = scenario_with("paper_plug_box", "[faults]\njump_after_pushes = 1\njump_m = -0.05");
     let (outcome, collected) = run(&scenario, &text, 0, false);
     assert!(outcome.verdict != Verdict::Reached || outcome.success, "a wrong success: {outcome:?}");
     let decisions = decisions(&collected);

@@ -153,8 +153,14 @@ angle = 0.9098503866649397
 [sim]
 slip = 0.15
 rotation_slip = 0.15
+[perception]
+finger_clearance_m = 0.0
 "#,
     );
+    // The registrations keep the points next to the fingers here: without them this grasp of
+    // the bottle's round body is estimated 2-5 mm off instead of 1 mm, and the loop does not
+    // reach the goal in 10 pushes (the default's cost on this task; `inhand eval` measures it
+    // over many, docs/evaluation.md).
     let (mcap, rrd) = (dir.path().join("session.mcap"), dir.path().join("session.rrd"));
     let (code, stdout, stderr) = inhand(&[
         "run", "--scenario", scenario.to_str().unwrap(), "--seed", "0", "--mcap", mcap.to_str().unwrap(), "--rrd",
