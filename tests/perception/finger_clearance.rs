@@ -57,3 +57,13 @@ fn without_the_points_next_to_the_fingers_a_turning_box_is_followed_not_the_hand
     assert!(cleared < 0.02, "{cleared} rad");
     assert!(kept > 2.0 * cleared, "the multipath next to the fingers did not bend the estimates: {kept} against {cleared} rad");
 }
+
+#[test]
+fn a_negative_or_undefined_clearance_is_a_clear_configuration_error() {
+    let (.., task, perception) = lab_with("paper_plug_box", |_| {});
+    for clearance in [-0.001, f64::NAN, f64::INFINITY] {
+        let config = inhand::session::PerceptionConfig { finger_clearance_m: clearance, ..perception.clone() };
+        let error = GraspEstimator::new(config, task.plane).expect_err("refused").to_string();
+        assert!(error.contains("finger_clearance_m"), "{error}");
+    }
+}
