@@ -214,8 +214,9 @@ impl GraspEstimator {
         let Some(fused) = &self.target else {
             return self.first_view((frame, view), robot, expected_object_in_fingertip);
         };
-        let Some(cleared) = clear_of_the_grippers(&view.points, robot, self.config.finger_clearance_m) else {
-            return Ok(Observation::Failed(format!("every point of the view lies within {} m of a gripper", self.config.finger_clearance_m)));
+        let cleared = match self.registration_points(&view.points, robot) {
+            Ok(points) => points,
+            Err(failed) => return Ok(failed),
         };
         let view_world = &cleared;
         let target = self.known_model.as_ref().unwrap_or(fused);
@@ -241,8 +242,11 @@ impl GraspEstimator {
             let guess_target = (robot.fingertip_in_world * guess).inverse();
             for config in [icp, &local] {
                 let result = overlap_gate(&self.config, &self.space, view_world, self.register_grasp(view_world, target, &guess_target, config)?);
-                let grasp = estimate_of(&result).grasp;
-                tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, conditioning = result.conditioning, view = view_world.len(), coarse = config.coarse_stage, contact = ?(grasp.contact.x, grasp.contact.y), angle = grasp.angle, surprise = ?surprise(&result), seen = ?seen_overlap(&self.space, view_world, &result), "registration from a guess");
+                if tracing::enabled!(tracing::Level::DEBUG) {
+                    // The grasp, the gate and the seen overlap cost work the loop does not need.
+                    let grasp = estimate_of(&result).grasp;
+                    tracing::debug!(status = ?result.status, iterations = result.iterations, inlier_ratio = result.inlier_ratio, rmse = result.rmse, conditioning = result.conditioning, view = view_world.len(), coarse = config.coarse_stage, contact = ?(grasp.contact.x, grasp.contact.y), angle = grasp.angle, surprise = ?surprise(&result), seen = ?seen_overlap(&self.space, view_world, &result), "registration from a guess");
+                }
                 results.push(result);
             }
         }
@@ -313,8 +317,9 @@ impl GraspEstimator {
         let Some(known) = &self.known_model else {
             return self.fuse((frame, view), stated_world, robot, None);
         };
-        let Some(cleared) = clear_of_the_grippers(&view.points, robot, self.config.finger_clearance_m) else {
-            return Ok(Observation::Failed(format!("every point of the first view lies within {} m of a gripper", self.config.finger_clearance_m)));
+        let cleared = match self.registration_points(&view.points, robot) {
+            Ok(points) => points,
+            Err(failed) => return Ok(failed),
         };
         let view_world = &cleared;
         let (_, contact) = planar_grasp(stated_object_in_fingertip, &self.plane);
@@ -344,6 +349,14 @@ impl GraspEstimator {
         );
         self.unconfirmed = Some(estimate);
         Some(Observation::Unconfirmed(why))
+    }
+
+    /// The points of `view` a registration uses ([`clear_of_the_grippers`]), or the observation
+    /// `Failed` that says none is.
+    fn registration_points(&self, view: &PointCloud, robot: &RobotView) -> std::result::Result<PointCloud, Observation> {
+        let clearance = self.config.finger_clearance_m;
+        clear_of_the_grippers(view, robot, clearance)
+            .ok_or_else(|| Observation::Failed(format!("every point of the view lies within {clearance} m of a gripper")))
     }
 
     /// Registers a view on the grasp's own freedoms (the slide and turn in the sliding plane);
