@@ -208,24 +208,20 @@ impl SliceIndex {
                 dirty.push(c);
             }
         }
-        let mut put: Vec<(usize, IndexedPoint)> = added
-            .into_iter()
-            .map(|record| (self.grid.index_of(&record.uv).expect("the grid was grown to cover every point"), record))
-            .collect();
-        put.sort_by_key(|&(c, _)| c);
-        dirty.extend(put.iter().map(|&(c, _)| c));
+        let cells: Vec<usize> = added.iter().map(|record| self.grid.index_of(&record.uv).expect("the grid was grown to cover every point")).collect();
+        dirty.extend(&cells);
         dirty.sort_unstable();
         dirty.dedup();
+        // The new points by cell (their order within a cell does not matter: a dirty cell's
+        // points are sorted again below).
+        let (put, put_starts) = bin(added, &cells, self.grid.len());
         // The points again, cell after cell: the kept ones, then the new ones of the cell.
         let mut points = Vec::with_capacity(self.points.len() + put.len());
         let mut starts = Vec::with_capacity(self.starts.len());
-        let mut put = put.into_iter().peekable();
         for c in 0..self.grid.len() {
             starts.push(points.len());
             points.extend((self.starts[c]..self.starts[c + 1]).filter(|&k| !taken[k]).map(|k| self.points[k]));
-            while let Some((_, record)) = put.next_if(|&(at, _)| at == c) {
-                points.push(record);
-            }
+            points.extend_from_slice(&put[put_starts[c]..put_starts[c + 1]]);
         }
         starts.push(points.len());
         (self.points, self.starts) = (points, starts);
@@ -423,7 +419,7 @@ fn indexed_points(cloud: &PointCloud, frame: &SlidingPlane) -> Vec<IndexedPoint>
 }
 
 /// The records sorted by cell (a counting sort, stable), and where each cell's run starts
-/// (`cells.len() + 1` entries).
+/// (`cell_count + 1` entries).
 fn bin(records: Vec<IndexedPoint>, cells: &[usize], cell_count: usize) -> (Vec<IndexedPoint>, Vec<usize>) {
     let mut starts = vec![0usize; cell_count + 1];
     for &c in cells {
